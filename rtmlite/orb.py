@@ -1,0 +1,64 @@
+"""The process's single ORB and root POA, shared by every servant of the runtime.
+
+OpenRTM keeps one ORB per process (owned by the Manager); ports and services that
+are created by component code without arguments find it here.
+"""
+import threading
+
+from omniORB import CORBA, PortableServer
+
+_lock = threading.Lock()
+_orb = None
+_poa = None
+
+
+def init(args=()):
+    """Initialise the ORB once with omniORB command-line style args; return it."""
+    global _orb, _poa
+    with _lock:
+        if _orb is None:
+            _orb = CORBA.ORB_init(["rtmlite"] + list(args), CORBA.ORB_ID)
+            _poa = _orb.resolve_initial_references("RootPOA")
+            _poa._get_the_POAManager().activate()
+        return _orb
+
+
+def orb():
+    """The ORB; raises RuntimeError before init() so misuse is loud."""
+    if _orb is None:
+        raise RuntimeError("rtmlite ORB not initialised: create the Manager (or call rtmlite.orb.init) first")
+    return _orb
+
+
+def poa():
+    """The root POA (activated), for activating servants."""
+    orb()
+    return _poa
+
+
+def activate(servant):
+    """Activate servant in the root POA and return its object reference."""
+    poa().activate_object(servant)
+    return poa().servant_to_reference(servant)
+
+
+def deactivate(servant):
+    """Deactivate servant; a servant that is not active is ignored."""
+    try:
+        poa().deactivate_object(poa().servant_to_id(servant))
+    except (PortableServer.POA.ServantNotActive, PortableServer.POA.ObjectNotActive,
+            PortableServer.POA.WrongPolicy):
+        pass
+
+
+def shutdown():
+    """Destroy the ORB (idempotent)."""
+    global _orb, _poa
+    with _lock:
+        if _orb is not None:
+            try:
+                _orb.shutdown(True)
+                _orb.destroy()
+            finally:
+                _orb = None
+                _poa = None

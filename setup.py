@@ -1,0 +1,64 @@
+"""Packaging for RH_HandCtrlWrapper.
+
+The com_tool_ctrl stubs are generated from idl/ComToolCtrl.idl by omniidl during
+the build (never kept by hand), into the package ``rh_idl``.
+"""
+import os
+
+from setuptools import setup
+from setuptools.command.build_py import build_py
+
+ROOT = os.path.dirname(os.path.abspath(__file__))
+IDL_FILE = os.path.join("idl", "ComToolCtrl.idl")
+STUB_PACKAGE = "rh_idl"
+
+
+def generate_stubs(target_dir):
+    """Run omniidl's Python back end on the project IDL into target_dir/rh_idl."""
+    from omniidl import main as omniidl_main
+
+    status = omniidl_main.main(
+        ["omniidl", "-bpython", "-Wbpackage=" + STUB_PACKAGE, "-C", target_dir,
+         os.path.join(ROOT, IDL_FILE)])
+    if status:
+        raise RuntimeError("omniidl failed on %s (exit %s)" % (IDL_FILE, status))
+
+
+class BuildPyWithStubs(build_py):
+    """build_py that first generates the IDL stubs into the source tree."""
+
+    def run(self):
+        generate_stubs(ROOT)
+        super().run()
+
+
+setup(
+    name="rh-handctrlwrapper",
+    version="0.1.0",
+    description="RH_HandCtrlWrapper: gripper open/close velocity RT-Component for the NEDO RH arm",
+    python_requires=">=3.10",
+    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_hardware"],
+    packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE,
+              STUB_PACKAGE + "._GlobalIDL", STUB_PACKAGE + "._GlobalIDL__POA"],
+    package_data={"rtmlite": ["README.md"]},
+    data_files=[("share/rh-handctrlwrapper", ["rtc.conf", "RH_HandCtrlWrapper.conf", IDL_FILE])],
+    cmdclass={"build_py": BuildPyWithStubs},
+    install_requires=[
+        "jeteve-omniorb>=4.3.3",
+        "rtctree-aist>=4.2.5",
+        "rtshell-aist>=4.2.10",
+        "rtsprofile-aist>=4.1.6",
+        "PyYAML",  # rtsprofile (rtcryo/rtresurrect) imports yaml without declaring it
+        "numpy",
+        "pyserial",
+        "matplotlib",  # the demo's PNG plot
+    ],
+    extras_require={"test": ["pytest", "hypothesis"]},
+    entry_points={
+        "console_scripts": [
+            "rtmlite-rtcd = rtmlite.rtcd:main",
+            "rh-gripper = rh_client.cli:main",
+            "rh-demo = rh_client.demo:main",
+        ],
+    },
+)
