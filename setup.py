@@ -7,6 +7,7 @@ import os
 
 from setuptools import setup
 from setuptools.command.build_py import build_py
+from setuptools.command.egg_info import egg_info
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
 IDL_FILE = os.path.join("idl", "ComToolCtrl.idl")
@@ -32,6 +33,14 @@ class BuildPyWithStubs(build_py):
         super().run()
 
 
+class EggInfoWithStubs(egg_info):
+    """egg_info lists the packages, so the stub package must exist before it runs."""
+
+    def run(self):
+        generate_stubs(ROOT)
+        super().run()
+
+
 setup(
     name="rh-handctrlwrapper",
     version="0.1.0",
@@ -42,7 +51,7 @@ setup(
               STUB_PACKAGE + "._GlobalIDL", STUB_PACKAGE + "._GlobalIDL__POA"],
     package_data={"rtmlite": ["README.md"]},
     data_files=[("share/rh-handctrlwrapper", ["rtc.conf", "RH_HandCtrlWrapper.conf", IDL_FILE])],
-    cmdclass={"build_py": BuildPyWithStubs},
+    cmdclass={"build_py": BuildPyWithStubs, "egg_info": EggInfoWithStubs},
     install_requires=[
         "jeteve-omniorb>=4.3.3",
         "rtctree-aist>=4.2.5",
