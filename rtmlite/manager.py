@@ -1,0 +1,801 @@
+"""The Manager: one per process, as OpenRTM's ``OpenRTM_aist.Manager``.
+
+It reads ``rtc.conf`` (``-f``) over OpenRTM's defaults, configures logging and the
+ORB, keeps the component factories, creates components (instance names
+``TypeName0, TypeName1...``, configuration files merged as OpenRTM does), registers
+them at every naming service of ``corba.nameservers`` and removes them again on exit.
+The manager is the program's top, not library code, so it configures the root logger
+from the ``logger.*`` keys.
+
+Not implemented (README "not supported"): the RTM::Manager CORBA servant, master /
+slave managers, composite components, pre-connections and the listener hooks.
+"""
+import getopt
+import importlib
+import importlib.util
+import logging
+import os
+import shlex
+import signal
+import sys
+import threading
+import time
+
+from rtctree.rtc import RTC
+
+from rtmlite import naming
+from rtmlite import orb as _orb
+from rtmlite.properties import Properties
+
+log = logging.getLogger(__name__)
+
+RTMLITE_VERSION = "0.1.0"
+OPENRTM_VERSION = "2.1.0"   # the OpenRTM release whose behaviour this runtime follows
+
+# OpenRTM's defaults (DefaultConfiguration.py) for the keys this runtime reads or reports.
+DEFAULT_CONFIG = [
+    ("config.version", OPENRTM_VERSION),
+    ("openrtm.name", "rtmlite-" + RTMLITE_VERSION),
+    ("openrtm.version", OPENRTM_VERSION),
+    ("manager.instance_name", "manager"),
+    ("manager.name", "manager"),
+    ("manager.is_master", "NO"),
+    ("manager.shutdown_on_nortcs", "YES"),
+    ("manager.shutdown_auto", "YES"),
+    ("manager.auto_shutdown_duration", "20.0"),
+    ("manager.modules.load_path", "./"),
+    ("manager.components.naming_policy", "process_unique"),
+    ("logger.enable", "YES"),
+    ("logger.file_name", "./rtc%p.log"),
+    ("logger.date_format", "%b %d %H:%M:%S"),
+    ("logger.log_level", "INFO"),
+    ("naming.enable", "YES"),
+    ("naming.type", "corba"),
+    ("naming.formats", "%h.host_cxt/%n.rtc"),
+    ("naming.update.enable", "YES"),
+    ("naming.update.interval", "10.0"),
+    ("corba.args", "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"),
+    ("corba.endpoints", "all"),
+    ("corba.id", "omniORB"),
+    ("corba.nameservers", "localhost"),
+    ("exec_cxt.periodic.type", "PeriodicExecutionContext"),
+    ("exec_cxt.periodic.rate", "1000"),
+    ("exec_cxt.sync_transition", "YES"),
+    ("exec_cxt.transition_timeout", "0.5"),
+]
+
+# Manager keys every component inherits (Manager.py createComponent, inherit_prop).
+INHERITED_KEYS = [
+    "config.version", "openrtm.name", "openrtm.version", "os.name", "os.release", "os.version",
+    "os.arch", "os.hostname", "corba.endpoints", "corba.id", "exec_cxt.periodic.type",
+    "exec_cxt.periodic.rate", "exec_cxt.sync_transition", "exec_cxt.transition_timeout",
+    "logger.enable", "logger.log_level", "naming.enable", "naming.type", "naming.formats",
+    "manager.instance_name",
+]
+
+# Keys whose OpenRTM behaviour this runtime does not have: set explicitly, they are reported.
+UNSUPPORTED_KEYS = {
+    "manager.components.preconnect": "pre-connections are not implemented; connect with rtcon",
+    "manager.preload.modules": "manager preload modules are not implemented",
+    "manager.local_service.modules": "local services are not implemented",
+    "logger.plugins": "logger plugins are not implemented",
+    "corba.master_manager": "master/slave managers are not implemented",
+}
+
+BOOL_KEYS = ["logger.enable", "naming.enable", "naming.update.enable", "manager.is_master",
+             "manager.shutdown_on_nortcs", "manager.shutdown_auto"]
+POSITIVE_NUMBER_KEYS = ["exec_cxt.periodic.rate", "naming.update.interval",
+                        "manager.auto_shutdown_duration", "exec_cxt.transition_timeout"]
+
+# OpenRTM log level names -> logging levels (below DEBUG for the three chattiest).
+LOG_LEVELS = {"SILENT": logging.CRITICAL + 10, "FATAL": logging.CRITICAL, "ERROR": logging.ERROR,
+              "WARN": logging.WARNING, "INFO": logging.INFO, "DEBUG": logging.DEBUG,
+              "TRACE": 7, "VERBOSE": 5, "PARANOID": 3}
+
+# getopt options of OpenRTM's ManagerConfig: -a no manager servant, -d master, -f file,
+# -i ignore a missing rtc.conf, -o key:value, -p port.
+_OPTIONS = "adif:o:p:"
+_CONFIG_SEARCH = ["./rtc.conf", "/etc/rtc.conf", "/etc/rtc/rtc.conf", "/usr/local/etc/rtc.conf",
+                  "/usr/local/etc/rtc/rtc.conf"]
+_COMPONENT_ID_FIELDS = ["vendor", "category", "implementation_id", "language", "version"]
+_LOOP_TICK_S = 1.0
+_SIGNAL_WATCHDOG_S = 5.0
+
+
+class ManagerError(RuntimeError):
+    """The manager cannot do what it was asked."""
+
+
+class ConfigError(ManagerError, ValueError):
+    """Bad command-line options or rtc.conf contents."""
+
+
+# ---- pure helpers -------------------------------------------------------------
+
+def split_list(value):
+    """OpenRTM's comma lists: stripped, empties dropped, duplicates removed (order kept)."""
+    items = []
+    for item in str(value).split(","):
+        item = item.strip()
+        if item and item not in items:
+            items.append(item)
+    return items
+
+
+def to_bool(value):
+    """YES/NO (any case) -> bool; anything else is a ConfigError."""
+    word = str(value).strip().upper()
+    if word in ("YES", "NO"):
+        return word == "YES"
+    raise ConfigError("%r is not YES or NO" % value)
+
+
+def parse_args(argv):
+    """OpenRTM's options -> (rtc.conf path or "", overrides Properties, ignore missing conf)."""
+    try:
+        opts, rest = getopt.getopt(list(argv[1:]), _OPTIONS)
+    except getopt.GetoptError as err:
+        raise ConfigError("bad command line: %s (options: -f rtc.conf, -o key:value, -p port, "
+                          "-a, -d, -i)" % err) from err
+    conf_file, overrides, ignore_missing = "", Properties(), False
+    for opt, arg in opts:
+        if opt == "-f":
+            conf_file = arg
+        elif opt == "-o":
+            key, sep, value = arg.partition(":")
+            if not sep or not key.strip():
+                raise ConfigError("bad -o %r: want -o key:value" % arg)
+            overrides.setProperty(key.strip(), value.strip())
+        elif opt == "-p":
+            if not arg.isdigit():
+                raise ConfigError("bad -p %r: want a port number" % arg)
+            overrides.setProperty("corba.endpoints", ":" + arg)
+        elif opt == "-a":
+            overrides.setProperty("manager.corba_servant", "NO")
+        elif opt == "-d":
+            overrides.setProperty("manager.is_master", "YES")
+        elif opt == "-i":
+            ignore_missing = True
+    if rest:
+        log.debug("ignoring non-option arguments %s", rest)
+    return conf_file, overrides, ignore_missing
+
+
+def find_config_file(conf_file, ignore_missing=False):
+    """The rtc.conf to read: -f's file (which must exist), else OpenRTM's search path, else ""."""
+    if conf_file:
+        if os.path.isfile(conf_file):
+            return conf_file
+        if ignore_missing:
+            return ""
+        raise ConfigError("configuration file %s not found (given with -f)" % conf_file)
+    env = os.environ.get("RTC_MANAGER_CONFIG")
+    for candidate in ([env] if env else []) + _CONFIG_SEARCH:
+        if os.path.isfile(candidate):
+            return candidate
+    return ""
+
+
+def load_config(argv):
+    """OpenRTM defaults <- rtc.conf <- system information <- -o options; validated."""
+    conf_file, overrides, ignore_missing = parse_args(argv or ["rtmlite"])
+    config = Properties()
+    for key, value in DEFAULT_CONFIG:
+        config.setDefault(key, value)
+    path = find_config_file(conf_file, ignore_missing)
+    if path:
+        try:
+            with open(path, encoding="utf-8") as stream:
+                config.load(stream)
+        except (OSError, UnicodeDecodeError) as err:
+            raise ConfigError("cannot read configuration file %s: %s" % (path, err)) from err
+    uname = os.uname()
+    for key, value in zip(("os.name", "os.hostname", "os.release", "os.version", "os.arch"), uname):
+        config.setProperty(key, value)
+    config.setProperty("manager.pid", str(os.getpid()))
+    config.mergeProperties(overrides)
+    config.setProperty("config_file", path)
+    validate_config(config, path or "defaults")
+    return config
+
+
+def validate_config(config, source):
+    """Reject values this runtime would otherwise misread; ConfigError names key and file."""
+    def fail(key, why):
+        raise ConfigError("%s: %s: %r %s" % (source, key, config.getProperty(key), why))
+
+    for key in BOOL_KEYS:
+        try:
+            to_bool(config.getProperty(key))
+        except ConfigError:
+            fail(key, "is not YES or NO")
+    for key in POSITIVE_NUMBER_KEYS:
+        try:
+            ok = float(config.getProperty(key)) > 0
+        except ValueError:
+            ok = False
+        if not ok:
+            fail(key, "is not a positive number")
+    if config.getProperty("logger.log_level").strip().upper() not in LOG_LEVELS:
+        fail("logger.log_level", "is not one of " + ", ".join(LOG_LEVELS))
+    if config.getProperty("naming.type").strip() != "corba":
+        fail("naming.type", "is not supported (only corba)")
+    for address in split_list(config.getProperty("corba.nameservers")):
+        try:
+            naming.corbaloc(address)
+        except ValueError as err:
+            fail("corba.nameservers", "has a bad entry: %s" % err)
+    try:
+        shlex.split(config.getProperty("corba.args"))
+    except ValueError as err:
+        fail("corba.args", "cannot be split into arguments: %s" % err)
+
+
+def unsupported_settings(config):
+    """Messages for rtc.conf settings whose OpenRTM behaviour this runtime does not have."""
+    messages = ["%s is ignored: %s" % (key, why) for key, why in UNSUPPORTED_KEYS.items()
+                if config.getProperty(key)]
+    if to_bool(config.getProperty("manager.is_master")):
+        messages.append("manager.is_master YES is ignored: the RTM::Manager servant is not implemented")
+    if config.getProperty("manager.components.naming_policy") != "process_unique":
+        messages.append("manager.components.naming_policy %s is ignored: only process_unique"
+                        % config.getProperty("manager.components.naming_policy"))
+    return messages
+
+
+def _is_orb_endpoint(endpoint):
+    return any(endpoint.startswith(head) for head in
+               ("giop:", "iiop://", "diop://", "uiop://", "ssliop://", "shmiop://", "htiop://",
+                "inet:"))
+
+
+def orb_args(config):
+    """ORB arguments from corba.args and corba.endpoints (Manager.py createORBOptions)."""
+    args = shlex.split(config.getProperty("corba.args"))
+    endpoints = split_list(config.getProperty("corba.endpoints") + "," +
+                           config.getProperty("corba.endpoint"))
+    for endpoint in endpoints:
+        if ":" not in endpoint:
+            endpoint += ":"
+        if endpoint.lower() == "all:":
+            args += ["-ORBendPointPublish", "all(addr)"]
+        elif _is_orb_endpoint(endpoint):
+            args += ["-ORBendPoint", endpoint]
+        else:
+            args += ["-ORBendPoint", "giop:tcp:" + endpoint]
+    return args
+
+
+def format_name(fmt, props, config):
+    """Expand OpenRTM's naming tokens (%n %t %m %v %V %c %h %M %p %i %N %%, ${VAR}, $(VAR))."""
+    instance = props.getProperty("instance_name")
+    impl_id = props.getProperty("implementation_id")
+    values = {
+        "n": instance, "t": props.getProperty("type_name"), "m": props.getProperty("type_name"),
+        "v": props.getProperty("version"), "V": props.getProperty("vendor"),
+        "c": props.getProperty("category"), "h": config.getProperty("os.hostname"),
+        "M": config.getProperty("manager.name"), "p": config.getProperty("manager.pid"),
+        "i": impl_id, "N": instance[len(impl_id):] if impl_id and instance.startswith(impl_id)
+        else instance, "%": "%",
+    }
+    out, i = [], 0
+    while i < len(fmt):
+        char = fmt[i]
+        if char == "%" and i + 1 < len(fmt):
+            out.append(values.get(fmt[i + 1], fmt[i + 1]))
+            i += 2
+        elif char == "$" and i + 1 < len(fmt) and fmt[i + 1] in "{(":
+            close = fmt.find("}" if fmt[i + 1] == "{" else ")", i + 2)
+            if close < 0:
+                out.append(fmt[i:])
+                break
+            out.append(os.environ.get(fmt[i + 2:close], ""))
+            i = close + 1
+        else:
+            out.append(char)
+            i += 1
+    return "".join(out)
+
+
+def parse_component_args(comp_args):
+    """``"Type?k=v&k2=v2"`` or ``"RTC:vendor:category:impl_id:language:version?..."``
+    -> (id Properties, configuration Properties); ValueError when malformed."""
+    head, sep, tail = str(comp_args).strip().partition("?")
+    if "?" in tail:
+        raise ValueError("invalid component arguments %r: more than one '?'" % comp_args)
+    comp_id, conf = Properties(), Properties()
+    if ":" in head:
+        fields = [field.strip() for field in head.split(":")]
+        if len(fields) != 6 or fields[0] != "RTC":
+            raise ValueError("invalid component id %r: want RTC:vendor:category:"
+                             "implementation_id:language:version" % head)
+        for key, value in zip(_COMPONENT_ID_FIELDS, fields[1:]):
+            comp_id.setProperty(key, value)
+    else:
+        comp_id.setProperty("implementation_id", head.strip())
+    if not comp_id.getProperty("implementation_id"):
+        raise ValueError("invalid component arguments %r: no type name" % comp_args)
+    for pair in tail.split("&") if sep else []:
+        key, eq, value = pair.partition("=")
+        if eq and key.strip():
+            conf.setProperty(key.strip(), value.strip())
+    return comp_id, conf
+
+
+def _configure_logging(config):
+    """Root logger from logger.*; returns the handlers added (removed again at shutdown)."""
+    for name, level in LOG_LEVELS.items():
+        if level < logging.DEBUG:
+            logging.addLevelName(level, name)
+    root = logging.getLogger()
+    if not to_bool(config.getProperty("logger.enable")):
+        root.setLevel(LOG_LEVELS["SILENT"])
+        return []
+    handlers = []
+    for target in split_list(config.getProperty("logger.file_name")):
+        if target == "stdout":
+            handlers.append(logging.StreamHandler(sys.stdout))
+        elif target == "stderr":
+            handlers.append(logging.StreamHandler(sys.stderr))
+        else:
+            try:
+                handlers.append(logging.FileHandler(target, encoding="utf-8"))
+            except OSError as err:
+                for handler in handlers:
+                    handler.close()
+                raise ConfigError("logger.file_name: cannot open %s: %s" % (target, err)) from err
+    formatter = logging.Formatter("%(asctime)s %(levelname)s: %(name)s: %(message)s",
+                                  config.getProperty("logger.date_format") or None)
+    for handler in handlers:
+        handler.setFormatter(formatter)
+        root.addHandler(handler)
+    root.setLevel(LOG_LEVELS[config.getProperty("logger.log_level").strip().upper()])
+    return handlers
+
+
+# ---- factories and components ----------------------------------------------------
+
+class _Factory:
+    """A registered component class with its profile and its instance-number slots."""
+
+    def __init__(self, profile, new_func, delete_func):
+        self.profile = Properties(prop=profile)
+        self.new = new_func
+        self.delete = delete_func
+        self.slots = set()
+
+    @property
+    def impl_id(self):
+        return self.profile.getProperty("implementation_id") or self.profile.getProperty("type_name")
+
+    def matches(self, comp_id):
+        return all(not comp_id.getProperty(key) or
+                   comp_id.getProperty(key) == (self.impl_id if key == "implementation_id"
+                                                else self.profile.getProperty(key))
+                   for key in _COMPONENT_ID_FIELDS)
+
+    def take_slot(self):
+        slot = 0
+        while slot in self.slots:
+            slot += 1
+        self.slots.add(slot)
+        return slot
+
+
+class _Record:
+    """A live component: its factory, number slot (None when named explicitly), names."""
+
+    def __init__(self, comp, factory, slot, names):
+        self.comp, self.factory, self.slot, self.names = comp, factory, slot, names
+
+
+class Manager:
+    """The process's manager; use Manager.init(argv) / Manager.instance()."""
+
+    _instance = None
+    _instance_lock = threading.Lock()
+
+    @staticmethod
+    def init(*args):
+        """``init(argv)`` (or OpenRTM's ``init(argc, argv)``): create the manager once, return it."""
+        argv = args[-1] if args else None
+        if len(args) not in (0, 1, 2) or (argv is not None and not isinstance(argv, (list, tuple))):
+            raise TypeError("Manager.init(argv) or Manager.init(argc, argv)")
+        with Manager._instance_lock:
+            if Manager._instance is None:
+                Manager._instance = Manager(argv or [sys.argv[0] if sys.argv else "rtmlite"])
+            return Manager._instance
+
+    @staticmethod
+    def instance():
+        """The manager; created from the default rtc.conf search (no options) if init() was not called."""
+        return Manager._instance or Manager.init([sys.argv[0] if sys.argv else "rtmlite"])
+
+    def __init__(self, argv):
+        self._config = load_config(argv)
+        self._config.setProperty("logger.file_name", format_name(
+            self._config.getProperty("logger.file_name"), self._config, self._config))
+        self._root_level = logging.getLogger().level
+        self._log_handlers = _configure_logging(self._config)
+        log.info("rtmlite %s (OpenRTM-aist %s compatible) manager starting, pid %s, config %s",
+                 RTMLITE_VERSION, OPENRTM_VERSION, os.getpid(),
+                 self._config.getProperty("config_file") or "(defaults)")
+        for message in unsupported_settings(self._config):
+            log.warning("%s", message)
+        args = orb_args(self._config)
+        log.debug("ORB arguments: %s", args)
+        self._orb = _orb.init(args)
+        self._update_interval = (float(self._config.getProperty("naming.update.interval"))
+                                 if to_bool(self._config.getProperty("naming.update.enable")) else None)
+        nameservers = (split_list(self._config.getProperty("corba.nameservers"))
+                       if to_bool(self._config.getProperty("naming.enable")) else [])
+        self._naming = naming.NamingManager(self._orb, nameservers, self._update_interval)
+        self._factories = []
+        self._components = {}            # instance name -> _Record, creation order
+        self._lock = threading.RLock()
+        self._init_proc = None
+        self._terminate = threading.Event()
+        self._finished = threading.Event()
+        self._loop_thread = None
+        self._shut_down = False
+        self._previous_handlers = {}
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous_handlers[signum] = signal.signal(signum, self._on_signal)
+
+    # ---- OpenRTM API -------------------------------------------------------------
+    def getConfig(self):
+        return self._config
+
+    def getORB(self):
+        return self._orb
+
+    def getPOA(self):
+        return _orb.poa()
+
+    def setModuleInitProc(self, proc):
+        """proc(manager) runs in activateManager, after the preload modules (OpenRTM order)."""
+        self._init_proc = proc
+
+    def activateManager(self):
+        """Load manager.modules.preload, run the init proc, create manager.components.precreate,
+        activate manager.components.preactivation. Failures are logged (as OpenRTM does)."""
+        for module in split_list(self._config.getProperty("manager.modules.preload")):
+            self.load(module)
+        if self._init_proc is not None:
+            self._init_proc(self)
+        for comp_args in split_list(self._config.getProperty("manager.components.precreate")):
+            if self.createComponent(comp_args) is None:
+                log.error("manager.components.precreate: %s was not created", comp_args)
+        for name in split_list(self._config.getProperty("manager.components.preactivation")):
+            self._activate(name)
+        return True
+
+    def load(self, module, initfunc=None):
+        """Import a component module (``X.py`` found in manager.modules.load_path, or a module
+        name) and call ``initfunc`` (default ``XInit``) with the manager; an RTC return code."""
+        stem = os.path.basename(module).split(".")[0]
+        initfunc = initfunc or stem + "Init"
+        try:
+            path = self._find_module(module)
+            if path:
+                directory = os.path.dirname(path)
+                if directory not in sys.path:
+                    sys.path.append(directory)   # sibling imports of the module (OpenRTM does so)
+                spec = importlib.util.spec_from_file_location(stem, path)
+                mod = importlib.util.module_from_spec(spec)
+                sys.modules[stem] = mod
+                spec.loader.exec_module(mod)
+            else:
+                mod = importlib.import_module(module)
+            init = getattr(mod, initfunc, None)
+            if init is None:
+                log.error("module %s has no %s(manager) function", module, initfunc)
+                return RTC.BAD_PARAMETER
+            init(self)
+        except ManagerError as err:
+            log.error("%s", err)
+            return RTC.RTC_ERROR
+        except Exception:      # a broken component module must not take the manager down
+            log.exception("loading module %s failed", module)
+            return RTC.RTC_ERROR
+        log.info("module %s loaded (%s called)", module, initfunc)
+        return RTC.RTC_OK
+
+    def registerFactory(self, profile, new_func, delete_func):
+        """Register a component class under its implementation_id; False if already known."""
+        factory = _Factory(profile, new_func, delete_func)
+        if not factory.impl_id:
+            log.error("registerFactory: the profile has neither implementation_id nor type_name")
+            return False
+        with self._lock:
+            if any(known.impl_id == factory.impl_id for known in self._factories):
+                log.warning("registerFactory: %s is already registered", factory.impl_id)
+                return False
+            self._factories.append(factory)
+        log.debug("factory %s registered", factory.impl_id)
+        return True
+
+    def getFactoryProfiles(self):
+        with self._lock:
+            return [Properties(prop=factory.profile) for factory in self._factories]
+
+    def createComponent(self, comp_args):
+        """Create, configure, initialise and register a component; None (logged) on failure."""
+        try:
+            comp_id, comp_conf = parse_component_args(comp_args)
+        except ValueError as err:
+            log.error("createComponent: %s", err)
+            return None
+        with self._lock:
+            name = comp_conf.getProperty("instance_name")
+            if name in self._components:
+                return self._components[name].comp
+            factory = next((f for f in self._factories if f.matches(comp_id)), None)
+            if factory is None:
+                log.error("createComponent(%s): no factory for %s (registered: %s)", comp_args,
+                          comp_id.getProperty("implementation_id"),
+                          ", ".join(f.impl_id for f in self._factories) or "none")
+                return None
+            slot = None if name else factory.take_slot()
+        record = None
+        try:
+            props = self._component_properties(factory, comp_conf, name, slot)
+            name = props.getProperty("instance_name")
+            comp = factory.new(self)
+            comp.setProperties(props)
+            comp.setInstanceName(name)
+            record = _Record(comp, factory, slot, split_list(props.getProperty("naming.names")))
+            ret = comp.initialize()
+        except Exception:       # a component's constructor or on_initialize failing
+            log.exception("createComponent(%s) failed", comp_args)
+            ret = None
+        if ret != RTC.RTC_OK:
+            if ret is not None:
+                log.error("createComponent(%s): initialize() returned %s", comp_args, ret)
+            self._discard(record)
+            with self._lock:
+                factory.slots.discard(slot)
+            return None
+        with self._lock:
+            self._components[name] = record
+        objref = comp.getObjRef()
+        for path in record.names:
+            where = self._naming.bind(path, objref)
+            if where:
+                log.info("%s registered as %s at %s", name, path, ", ".join(where))
+        return comp
+
+    def getComponent(self, instance_name):
+        with self._lock:
+            record = self._components.get(instance_name)
+        return record.comp if record else None
+
+    def getComponents(self):
+        with self._lock:
+            return [record.comp for record in self._components.values()]
+
+    def notifyFinalized(self, comp):
+        """Called by a component at the end of exit(): unbind its names, forget it, and shut
+        the manager down when it was the last (manager.shutdown_on_nortcs)."""
+        with self._lock:
+            name = comp.getInstanceName()
+            record = self._components.get(name)
+            if record is None or record.comp is not comp:
+                return
+            del self._components[name]
+            record.factory.slots.discard(record.slot)
+            left = len(self._components)
+        for path in record.names:
+            self._naming.unbind(path)
+        self._delete(record)
+        log.info("%s finalized", name)
+        if not left and to_bool(self._config.getProperty("manager.shutdown_on_nortcs")) \
+                and not to_bool(self._config.getProperty("manager.is_master")):
+            log.info("no component left: manager shutting down (manager.shutdown_on_nortcs)")
+            self.terminate()
+
+    def runManager(self, no_block=False):
+        """Serve until shutdown: blocks, or with no_block=True returns at once (a manager thread
+        serves). Periodic work: naming.update, manager.shutdown_auto."""
+        with self._lock:
+            if self._loop_thread is not None or self._shut_down:
+                return
+            self._loop_thread = threading.current_thread()
+            if no_block:
+                self._loop_thread = threading.Thread(target=self._main, name="rtmlite-manager")
+                self._loop_thread.start()
+                return
+        self._main()
+
+    def terminate(self):
+        """Ask the manager to shut down (safe from any thread, a signal handler or a CORBA call)."""
+        self._terminate.set()
+
+    def shutdown(self):
+        """Exit every component, unbind the names, destroy the ORB.
+
+        From the main thread this returns when it is done; from another thread (e.g. inside a
+        CORBA call) while runManager serves, it only asks, so that the ORB can finish that call.
+        """
+        self.terminate()
+        with self._lock:
+            loop = self._loop_thread
+        if loop is None:
+            self._shutdown_manager()
+        elif loop is not threading.current_thread() and threading.current_thread() is threading.main_thread():
+            loop.join()
+
+    def join(self):
+        """Wait until the manager has shut down."""
+        self._finished.wait()
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError("%r object has no attribute %r" % (type(self).__name__, name))
+        raise AttributeError("rtmlite's Manager does not implement OpenRTM_aist.Manager.%s (the "
+                             "supported subset is listed in rtmlite/README.md)" % name)
+
+    # ---- internals ------------------------------------------------------------
+    def _component_properties(self, factory, comp_conf, name, slot):
+        """Manager.py createComponent + configureComponent: spec <- inherited manager keys <-
+        createComponent args <- type config file <- inline type keys <- instance config file
+        <- inline instance keys; then naming.formats / naming.names."""
+        props = Properties(prop=factory.profile)
+        port_defaults = self._config.findNode("port")
+        if port_defaults is not None:
+            props.getNode("port").mergeProperties(port_defaults)
+        for key in INHERITED_KEYS:
+            if self._config.findNode(key) is not None and self._config.getProperty(key):
+                props.setProperty(key, self._config.getProperty(key))
+        props.mergeProperties(comp_conf)
+        type_name = props.getProperty("type_name") or factory.impl_id
+        if not name:
+            name = type_name + str(slot)
+        props.setProperty("instance_name", name)
+        category = props.getProperty("category")
+        files = []
+        layer = self._config_layer(category + "." + type_name, files)
+        layer.mergeProperties(self._config_layer(category + "." + name, files))
+        layer.setProperty("config_file", ",".join(files))
+        props.mergeProperties(layer)
+        formats = split_list(props.getProperty("naming.formats"))
+        props.setProperty("naming.formats", ",".join(formats))
+        props.setProperty("naming.names", ",".join(format_name(f, props, self._config) for f in formats))
+        return props
+
+    def _config_layer(self, prefix, files):
+        """A component's config file named by ``<prefix>.config_file`` plus the inline
+        ``<prefix>.*`` keys of rtc.conf."""
+        layer = Properties()
+        file_name = self._config.getProperty(prefix + ".config_file")
+        if file_name:
+            path = self._config_path(file_name)
+            try:
+                with open(path, encoding="utf-8") as stream:
+                    layer.load(stream)
+                files.append(file_name)
+                log.info("component configuration file %s loaded (%s.config_file)", path, prefix)
+            except (OSError, UnicodeDecodeError) as err:
+                log.error("%s.config_file: cannot read %s: %s -- the component starts without it",
+                          prefix, file_name, err)
+        node = self._config.findNode(prefix)
+        if node is not None:
+            layer.mergeProperties(node)
+        return layer
+
+    def _config_path(self, file_name):
+        """A relative config file name: from the working directory as OpenRTM does, else
+        (rtmlite extension) from the directory of rtc.conf."""
+        if os.path.isabs(file_name) or os.path.exists(file_name):
+            return file_name
+        conf_dir = os.path.dirname(self._config.getProperty("config_file"))
+        beside = os.path.join(conf_dir, file_name)
+        return beside if conf_dir and os.path.exists(beside) else file_name
+
+    def _find_module(self, module):
+        """Path of a module file, searching manager.modules.load_path; None for a module name."""
+        is_file = module.endswith(".py") or os.sep in module
+        candidates = [module] if os.path.isabs(module) else [
+            os.path.join(directory, module if is_file else module + ".py")
+            for directory in split_list(self._config.getProperty("manager.modules.load_path"))]
+        for candidate in candidates:
+            if os.path.isfile(candidate):
+                return os.path.abspath(candidate)
+        if is_file:
+            raise ManagerError("module %s not found (manager.modules.load_path: %s)" % (
+                module, self._config.getProperty("manager.modules.load_path")))
+        return None
+
+    def _activate(self, name):
+        comp = self.getComponent(name)
+        if comp is None:
+            log.error("manager.components.preactivation: no component %s", name)
+            return
+        objref = comp.getObjRef()
+        contexts = objref.get_owned_contexts()
+        ret = contexts[0].activate_component(objref) if contexts else None
+        if ret != RTC.RTC_OK:
+            log.error("manager.components.preactivation: activating %s failed (%s)", name, ret)
+
+    def _discard(self, record):
+        """Finalise a component whose creation failed (OpenRTM calls exit() on it)."""
+        if record is None:
+            return
+        try:
+            record.comp.exit()
+        except Exception:
+            log.exception("exit() of the failed component %s raised", record.comp.getInstanceName())
+        self._delete(record)
+
+    @staticmethod
+    def _delete(record):
+        try:
+            record.factory.delete(record.comp)
+        except Exception:
+            log.exception("the delete function of %s raised", record.factory.impl_id)
+
+    def _on_signal(self, signum, frame):
+        if self._terminate.is_set():
+            os._exit(128 + signum)        # a second signal: the user insists
+        log.info("signal %s: shutting down", signal.Signals(signum).name)
+        self.terminate()
+        watchdog = threading.Timer(_SIGNAL_WATCHDOG_S, os._exit, (128 + signum,))
+        watchdog.daemon = True
+        watchdog.start()
+
+    def _main(self):
+        now = time.monotonic()
+        next_update = now + self._update_interval if self._update_interval else None
+        auto = (to_bool(self._config.getProperty("manager.shutdown_auto"))
+                and not to_bool(self._config.getProperty("manager.is_master")))
+        auto_period = float(self._config.getProperty("manager.auto_shutdown_duration"))
+        next_auto = now + auto_period
+        while not self._terminate.wait(_LOOP_TICK_S):
+            now = time.monotonic()
+            if next_update is not None and now >= next_update:
+                self._naming.update()
+                next_update = now + self._update_interval
+            if auto and now >= next_auto:
+                next_auto = now + auto_period
+                if not self.getComponents():
+                    log.info("no component for %.0f s: manager shutting down "
+                             "(manager.shutdown_auto)", auto_period)
+                    self.terminate()
+        self._shutdown_manager()
+
+    def _shutdown_manager(self):
+        with self._lock:
+            if self._shut_down:
+                return
+            self._shut_down = True
+        log.info("manager shutting down")
+        for comp in reversed(self.getComponents()):
+            try:
+                comp.exit()
+            except Exception:
+                log.exception("exit() of %s raised", comp.getInstanceName())
+        with self._lock:
+            leftovers = list(self._components.values())
+            self._components.clear()
+        for record in leftovers:     # components whose exit() did not notify us
+            for path in record.names:
+                self._naming.unbind(path)
+        self._naming.unbind_all()
+        try:
+            _orb.shutdown()
+        except Exception:           # e.g. shutdown() called inside a CORBA call without runManager
+            log.exception("ORB shutdown failed")
+        if threading.current_thread() is threading.main_thread():
+            for signum, handler in self._previous_handlers.items():
+                signal.signal(signum, handler)
+        log.info("manager shut down")
+        root = logging.getLogger()
+        for handler in self._log_handlers:
+            root.removeHandler(handler)
+            handler.close()
+        root.setLevel(self._root_level)
+        with Manager._instance_lock:
+            if Manager._instance is self:
+                Manager._instance = None
+        self._finished.set()

@@ -1,0 +1,33 @@
+"""rtmlite-rtcd: OpenRTM's rtcd on rtmlite -- a manager that loads component modules.
+
+Reads the same rtc.conf as OpenRTM's rtcd_python: ``manager.modules.preload`` modules are
+imported and their ``<Module>Init(manager)`` called, ``manager.components.precreate``
+components created. Runs until every component has exited or a SIGINT/SIGTERM.
+"""
+import os
+import sys
+
+
+def main(argv=None):
+    """Run the manager; 0 after a clean shutdown, 2 on bad options or configuration."""
+    argv = list(sys.argv if argv is None else argv)
+    choice = os.environ.get("RH_RTM_RUNTIME", "").strip().lower()
+    if choice == "openrtm":
+        print("rtmlite-rtcd: RH_RTM_RUNTIME=openrtm: use OpenRTM's rtcd2_python for that runtime",
+              file=sys.stderr)
+        return 2
+    # Modules loaded here must build on this manager's runtime, not on an installed OpenRTM.
+    os.environ["RH_RTM_RUNTIME"] = "embedded"
+    from rtmlite.manager import ConfigError, Manager
+    try:
+        manager = Manager.init(argv)
+    except ConfigError as err:
+        print("rtmlite-rtcd: %s" % err, file=sys.stderr)
+        return 2
+    manager.activateManager()
+    manager.runManager()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

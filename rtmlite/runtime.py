@@ -1,0 +1,38 @@
+"""Which runtime a component file runs on: OpenRTM-aist-Python or rtmlite.
+
+A component file imports ``from rtmlite.runtime import OpenRTM_aist, RTC`` and is
+otherwise written for OpenRTM-aist-Python. ``RH_RTM_RUNTIME=embedded`` forces rtmlite,
+``RH_RTM_RUNTIME=openrtm`` forces OpenRTM-aist-Python; unset (or empty), OpenRTM is used
+when it is installed. An installed but broken OpenRTM raises instead of falling back.
+"""
+import importlib
+import importlib.util
+import os
+
+ENV_VAR = "RH_RTM_RUNTIME"
+CHOICES = ("embedded", "openrtm")
+
+
+def select(choice=None):
+    """(OpenRTM_aist-like module, RTC stubs module) for choice, default $RH_RTM_RUNTIME."""
+    if choice is None:
+        choice = os.environ.get(ENV_VAR, "")
+    choice = choice.strip().lower()
+    if choice not in ("",) + CHOICES:
+        raise ValueError("%s=%r: use one of %s (or leave it unset for automatic choice)"
+                         % (ENV_VAR, choice, ", ".join(CHOICES)))
+    if choice == "openrtm" or (not choice and importlib.util.find_spec("OpenRTM_aist") is not None):
+        try:
+            openrtm = importlib.import_module("OpenRTM_aist")
+        except ImportError as err:
+            raise ImportError("%s=openrtm but OpenRTM-aist-Python cannot be imported (%s): install "
+                              "it, or use %s=embedded for the project's runtime"
+                              % (ENV_VAR, err, ENV_VAR)) from err
+        return openrtm, importlib.import_module("RTC")
+    import rtmlite
+    from rtctree.rtc import RTC
+    return rtmlite, RTC
+
+
+OpenRTM_aist, RTC = select()
+NAME = "embedded" if OpenRTM_aist.__name__ == "rtmlite" else "openrtm"
