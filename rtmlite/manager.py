@@ -112,12 +112,12 @@ class ConfigError(ManagerError, ValueError):
 
 # ---- pure helpers -------------------------------------------------------------
 
-def split_list(value):
-    """OpenRTM's comma lists: stripped, empties dropped, duplicates removed (order kept)."""
+def split_list(value, unique=False):
+    """OpenRTM's comma lists: stripped, empties dropped; unique=True drops repeats (order kept)."""
     items = []
     for item in str(value).split(","):
         item = item.strip()
-        if item and item not in items:
+        if item and not (unique and item in items):
             items.append(item)
     return items
 
@@ -253,7 +253,7 @@ def orb_args(config):
     """ORB arguments from corba.args and corba.endpoints (Manager.py createORBOptions)."""
     args = shlex.split(config.getProperty("corba.args"))
     endpoints = split_list(config.getProperty("corba.endpoints") + "," +
-                           config.getProperty("corba.endpoint"))
+                           config.getProperty("corba.endpoint"), unique=True)
     for endpoint in endpoints:
         if ":" not in endpoint:
             endpoint += ":"
@@ -427,7 +427,7 @@ class Manager:
         self._orb = _orb.init(args)
         self._update_interval = (float(self._config.getProperty("naming.update.interval"))
                                  if to_bool(self._config.getProperty("naming.update.enable")) else None)
-        nameservers = (split_list(self._config.getProperty("corba.nameservers"))
+        nameservers = (split_list(self._config.getProperty("corba.nameservers"), unique=True)
                        if to_bool(self._config.getProperty("naming.enable")) else [])
         self._naming = naming.NamingManager(self._orb, nameservers, self._update_interval)
         self._factories = []
@@ -590,7 +590,8 @@ class Manager:
             self._naming.unbind(path)
         self._delete(record)
         log.info("%s finalized", name)
-        if not left and to_bool(self._config.getProperty("manager.shutdown_on_nortcs")) \
+        if not left and not self._terminate.is_set() \
+                and to_bool(self._config.getProperty("manager.shutdown_on_nortcs")) \
                 and not to_bool(self._config.getProperty("manager.is_master")):
             log.info("no component left: manager shutting down (manager.shutdown_on_nortcs)")
             self.terminate()
@@ -659,7 +660,7 @@ class Manager:
         layer.mergeProperties(self._config_layer(category + "." + name, files))
         layer.setProperty("config_file", ",".join(files))
         props.mergeProperties(layer)
-        formats = split_list(props.getProperty("naming.formats"))
+        formats = split_list(props.getProperty("naming.formats"), unique=True)
         props.setProperty("naming.formats", ",".join(formats))
         props.setProperty("naming.names", ",".join(format_name(f, props, self._config) for f in formats))
         return props
@@ -751,7 +752,8 @@ class Manager:
                 and not to_bool(self._config.getProperty("manager.is_master")))
         auto_period = float(self._config.getProperty("manager.auto_shutdown_duration"))
         next_auto = now + auto_period
-        while not self._terminate.wait(_LOOP_TICK_S):
+        tick = min(_LOOP_TICK_S, self._update_interval or _LOOP_TICK_S)
+        while not self._terminate.wait(tick):
             now = time.monotonic()
             if next_update is not None and now >= next_update:
                 self._naming.update()

@@ -93,7 +93,7 @@ class NameServer:
         try:
             self._call(self._bind, to_name(path), obj)
         except _NAMING_FAILURES as err:
-            raise NamingError("binding %s at %s failed: %s" % (path, self.address, _describe(err))) from err
+            raise NamingError("naming service %s: binding %s failed (%s)" % (self.address, path, _describe(err))) from err
 
     def _bind(self, name, obj):
         context = self._root()
@@ -114,7 +114,7 @@ class NameServer:
         except CosNaming.NamingContext.NotFound:
             pass
         except _NAMING_FAILURES as err:
-            raise NamingError("unbinding %s at %s failed: %s" % (path, self.address, _describe(err))) from err
+            raise NamingError("naming service %s: unbinding %s failed (%s)" % (self.address, path, _describe(err))) from err
 
     def resolve(self, path):
         """The object bound at path, or None when nothing is bound there."""
@@ -123,7 +123,7 @@ class NameServer:
         except CosNaming.NamingContext.NotFound:
             return None
         except _NAMING_FAILURES as err:
-            raise NamingError("resolving %s at %s failed: %s" % (path, self.address, _describe(err))) from err
+            raise NamingError("naming service %s: resolving %s failed (%s)" % (self.address, path, _describe(err))) from err
 
     def is_bound(self, path, obj):
         """True if path is bound to (an object equivalent to) obj."""
@@ -159,7 +159,7 @@ class NamingManager:
         with self._lock:
             self._bound[path] = obj
             return [server.address for server in self._servers
-                    if self._try(server, path, server.bind, path, obj)]
+                    if self._try(server, server.bind, path, obj)]
 
     def unbind(self, path):
         """Forget path and unbind it wherever it can be reached."""
@@ -167,7 +167,7 @@ class NamingManager:
             if self._bound.pop(path, None) is None:
                 return
             for server in self._servers:
-                self._try(server, path, server.unbind, path)
+                self._try(server, server.unbind, path)
 
     def unbind_all(self):
         with self._lock:
@@ -184,33 +184,33 @@ class NamingManager:
                             self._mark_up(server)
                             continue
                     except NamingError as err:
-                        self._mark_down(server, path, err)
+                        self._mark_down(server, err)
                         break
-                    if not self._try(server, path, server.bind, path, obj):
+                    if not self._try(server, server.bind, path, obj):
                         break
                     log.info("registered %s at naming service %s again", path, server.address)
 
-    def _try(self, server, path, operation, *args):
+    def _try(self, server, operation, *args):
         try:
             operation(*args)
         except NamingError as err:
-            self._mark_down(server, path, err)
+            self._mark_down(server, err)
             return False
         self._mark_up(server)
         return True
 
-    def _mark_down(self, server, path, err):
+    def _mark_down(self, server, err):
         """Log the first failure of a naming service loudly, repeats only at debug level."""
         if server.address in self._down:
             log.debug("%s", err)
             return
         self._down.add(server.address)
         if self._retry:
-            log.error("%s -- %s is not registered there; running on, retrying every %s s "
-                      "(naming.update.interval)", err, path, self._retry)
+            log.error("%s; the component runs on without this registration, retried every %s s "
+                      "(naming.update.interval)", err, self._retry)
         else:
-            log.error("%s -- %s is not registered there (naming.update.enable is NO: no retries)",
-                      err, path)
+            log.error("%s; the component runs on without this registration (naming.update.enable "
+                      "is NO: no retries)", err)
 
     def _mark_up(self, server):
         if server.address in self._down:

@@ -188,7 +188,7 @@ def test_naming_manager_survives_missing_service_and_registers_when_it_starts(or
         errors = [r for r in caplog.records if r.levelno == logging.ERROR]
         assert len(errors) == 1
         assert service.address in errors[0].getMessage() and "X0.rtc" in errors[0].getMessage()
-        assert "retrying every 10.0 s" in errors[0].getMessage()
+        assert "without this registration, retried every 10.0 s" in errors[0].getMessage()
         service.start()
         try:
             manager.update()
