@@ -1,0 +1,493 @@
+"""The periodic execution context: one thread that ticks the state machines of its member
+components at a fixed rate (protocol doc §2, §8).
+
+Scheduling keeps **absolute deadlines** on ``time.monotonic()``: deadline k+1 = deadline k +
+period, so sleeping late or a slow tick never shifts the phase (OpenRTM-Python instead
+sleeps "the rest of the period" after each tick and drifts). The thread sleeps until just
+before the deadline with 1 ns timer slack (Linux), then spins the last few µs.
+When a tick ends after the next deadline that is an *overrun*: the next tick starts at
+once (one catch-up tick at most); slots that were missed completely are skipped (counted
+in ``skipped``), keeping the phase grid instead of firing a burst of catch-up ticks.
+``stats()`` and the EC profile properties (``stats.*``) show ticks, overruns, skipped
+slots, worst lateness and the longest tick.
+
+State changes requested from ORB threads (activate/deactivate/reset) are applied at the
+start of the next tick, as OpenRTM does; the caller then waits (at most
+``transition_timeout``, 0.5 s by default) until that tick has finished, so the call returns
+the real outcome (synchronous transitions of OpenRTM 1.2/2.x). Called from the EC thread
+itself (a callback deactivating its own component) the request is queued and the call
+returns ``RTC_OK`` at once instead of dead-locking.
+
+Differences from OpenRTM-aist-Python 2.1.0, on purpose:
+* ``add_component``/``remove_component`` take effect immediately (PY commits an add only
+  at the next tick, so a remove right after an add failed).
+* ``activate_component`` etc. on a stopped EC return ``PRECONDITION_NOT_MET`` (PY queued it).
+* after the transition tick, landing in ERROR (``on_activated`` or the first ``on_execute``
+  failed) gives ``PRECONDITION_NOT_MET`` deterministically, not depending on when the
+  caller polled.
+"""
+import ctypes
+import functools
+import logging
+import math
+import threading
+import time
+
+from omniORB import CORBA
+from rtctree.rtc import RTC, RTC__POA, SDOPackage
+
+from rtmlite import orb
+
+_log = logging.getLogger(__name__)
+
+ECOTHER_OFFSET = 1000
+_SPIN = 30e-6          # the last part of a sleep is spent spinning on the clock
+_SLEEP_CHUNK = 0.05    # long sleeps are cut so stop() and set_rate() are noticed quickly
+_ACTIVATE, _DEACTIVATE, _RESET = "activate", "deactivate", "reset"
+_CALLBACKS = ("on_activated", "on_deactivated", "on_aborting", "on_error", "on_reset", "on_execute",
+              "on_state_update", "on_rate_changed", "on_startup", "on_shutdown")
+
+OK = RTC.RTC_OK
+INACTIVE, ACTIVE, ERROR = RTC.INACTIVE_STATE, RTC.ACTIVE_STATE, RTC.ERROR_STATE
+
+
+class Throttle:
+    """Log a message at most once per key and interval, counting the suppressed repeats —
+    for anything a 1 kHz loop could repeat."""
+
+    def __init__(self, logger, interval=10.0):
+        self._logger = logger
+        self._interval = interval
+        self._seen = {}
+
+    def log(self, level, key, msg, *args, exc_info=False):
+        now = time.monotonic()
+        last, suppressed = self._seen.get(key, (None, 0))
+        if last is not None and now - last < self._interval:
+            self._seen[key] = (last, suppressed + 1)
+            return
+        self._seen[key] = (now, 0)
+        if suppressed:
+            msg += " (%d more like this suppressed)"
+            args += (suppressed,)
+        self._logger.log(level, msg, *args, exc_info=exc_info)
+
+
+_throttle = Throttle(_log)
+
+
+def _set_fine_timer_slack():
+    """Ask Linux for 1 ns timer slack on this thread (default 50 µs of oversleep)."""
+    try:
+        ctypes.CDLL(None).prctl(29, 1, 0, 0, 0)      # PR_SET_TIMERSLACK
+    except (OSError, AttributeError):
+        pass
+
+
+class _RemoteAction:
+    """ComponentAction calls on a component in another process: an exception is logged
+    (rate-limited) and swallowed without a state transition, as OpenRTM does."""
+
+    _DATAFLOW_OPS = ("on_execute", "on_state_update", "on_rate_changed")
+
+    def __init__(self, ref, name):
+        self._ca = ref._narrow(RTC.ComponentAction)
+        self._dfc = ref._narrow(RTC.DataFlowComponentAction)
+        self._name = name
+
+    def bind(self, op):
+        """A callable handle -> ReturnCode_t for the operation op."""
+        target = self._dfc if op in self._DATAFLOW_OPS else self._ca
+        return functools.partial(self._call, target, op)
+
+    def _call(self, target, op, handle):
+        if target is None:
+            return OK
+        try:
+            return getattr(target, op)(handle)
+        except Exception as err:       # TRANSIENT, COMM_FAILURE, anything: no transition
+            _throttle.log(logging.ERROR, (self._name, op), "%s: %s(%d) on a member failed: %r",
+                          self._name, op, handle, err)
+            return OK
+
+
+class _Member:
+    """One component's state machine in this EC (OpenRTM's RTObjectStateMachine).
+
+    ``curr`` is the state, ``next`` the state the next tick's pre-do moves to (set by a
+    failed callback or an applied request).
+    """
+
+    __slots__ = ("ref", "handle", "servant", "owner", "curr", "next", "lock", "request", "request_seq",
+                 "consumed_seq", "consumed_at", "settled_seq", "outcome") + _CALLBACKS
+
+    def __init__(self, ref, handle, lock, servant=None, owner=False, name="?"):
+        self.ref = ref
+        self.handle = handle
+        self.servant = servant
+        self.owner = owner
+        self.curr = self.next = INACTIVE
+        self.lock = lock              # the EC's condition: guards request* and settle
+        self.request = None
+        self.request_seq = self.consumed_seq = self.settled_seq = 0
+        self.consumed_at = -1
+        self.outcome = (INACTIVE, INACTIVE)
+        remote = _RemoteAction(ref, name) if servant is None else None
+        for op in _CALLBACKS:
+            setattr(self, op, getattr(servant, op) if remote is None else remote.bind(op))
+
+    def pre(self, tick):
+        """Apply a pending request, then exit/entry actions of a state change."""
+        if self.request is not None:
+            with self.lock:
+                self._consume(tick)
+        curr = self.curr
+        if curr is self.next:
+            return
+        if curr is ACTIVE:
+            self.on_deactivated(self.handle)
+        elif curr is ERROR and self.on_reset(self.handle) != OK:
+            self.next = ERROR
+            return
+        self.curr = new = self.next
+        if new is ACTIVE:
+            if self.on_activated(self.handle) != OK:
+                self.next = ERROR
+        elif new is ERROR:
+            self.on_aborting(self.handle)
+
+    def _consume(self, tick):
+        request = self.request
+        if request is _ACTIVATE:
+            if self.curr is INACTIVE and self.next is not ERROR:
+                self.next = ACTIVE
+        elif request is _DEACTIVATE:
+            if self.curr is ACTIVE and self.next is not ERROR:
+                self.next = INACTIVE
+        elif self.curr is ERROR:
+            self.next = INACTIVE
+        self.request = None
+        self.consumed_seq = self.request_seq
+        self.consumed_at = tick
+
+    def settle(self, tick):
+        """End of the tick that applied a request: record the outcome for its waiter."""
+        if self.consumed_at == tick:
+            self.outcome = (self.curr, self.next)
+            self.settled_seq = self.consumed_seq
+
+    def do(self):
+        curr = self.curr
+        if curr is ACTIVE:
+            if self.next is ACTIVE:
+                ret = self.on_execute(self.handle)
+                if ret is not OK and ret != OK:
+                    self.next = ERROR
+        elif curr is ERROR:
+            self.on_error(self.handle)
+
+    def post(self):
+        if self.curr is ACTIVE and self.next is ACTIVE:
+            ret = self.on_state_update(self.handle)
+            if ret is not OK and ret != OK:
+                self.next = ERROR
+
+
+def _local_servant(ref):
+    """The servant of ref if it lives in this process's POA (then calls skip CORBA)."""
+    try:
+        return orb.poa().reference_to_servant(ref)
+    except Exception:
+        return None
+
+
+class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
+    """An owned periodic EC (``ExecutionKind PERIODIC``), one thread, absolute deadlines."""
+
+    def __init__(self, rate=1000.0, sync_activation=True, sync_deactivation=True, sync_reset=True,
+                 activation_timeout=0.5, deactivation_timeout=0.5, reset_timeout=0.5, name="ec"):
+        rate = float(rate)
+        if not (rate > 0 and math.isfinite(rate)):
+            raise ValueError("execution rate must be a positive number of Hz, not %r" % rate)
+        self._rate = rate
+        self._period = 1.0 / rate
+        self._sync = {_ACTIVATE: sync_activation, _DEACTIVATE: sync_deactivation, _RESET: sync_reset}
+        self._timeout = {_ACTIVATE: activation_timeout, _DEACTIVATE: deactivation_timeout,
+                         _RESET: reset_timeout}
+        self._name = name
+        self._objref = None
+        self._owner_ref = None
+        self._members = ()
+        self._lock = threading.RLock()       # members, start/stop
+        self._cv = threading.Condition()     # transition waiters
+        self._waiters = 0
+        self._running = False
+        self._interrupt = False
+        self._thread = None
+        self._thread_ident = None
+        self._reset_stats()
+
+    def _reset_stats(self):
+        self._ticks = 0
+        self._overruns = 0
+        self._skipped = 0
+        self._max_late = 0.0
+        self._max_busy = 0.0
+
+    # ---- rtmlite API -----------------------------------------------------------------
+    def getObjRef(self):
+        """The EC's object reference (activates the servant on first use)."""
+        with self._lock:
+            if self._objref is None:
+                self._objref = orb.activate(self)
+            return self._objref
+
+    def bindComponent(self, servant, handle):
+        """Make the local component servant this EC's owner, known to it as handle."""
+        self._owner_ref = servant.getObjRef()
+        with self._lock:
+            self._members = (_Member(self._owner_ref, handle, self._cv, servant, True, self._name),) + self._members
+
+    def isCurrentThread(self):
+        """True when called on this EC's own thread (inside a callback it runs)."""
+        return threading.get_ident() == self._thread_ident
+
+    def stats(self):
+        """Timing counters since the EC was started: a fresh dict (not for the tick path)."""
+        return {"ticks": self._ticks, "overruns": self._overruns, "skipped": self._skipped,
+                "max_lateness_us": self._max_late * 1e6, "max_tick_us": self._max_busy * 1e6,
+                "rate": self._rate}
+
+    def finalize(self):
+        """Stop (on_shutdown), detach foreign members, deactivate the servant."""
+        if self._running:
+            self.stop()
+        with self._lock:
+            members, self._members = self._members, ()
+        for m in members:
+            if not m.owner:
+                try:
+                    m.ref.detach_context(m.handle)
+                except Exception as err:
+                    _log.warning("%s: detach_context on a member failed: %r", self._name, err)
+        orb.deactivate(self)
+
+    # ---- the thread ------------------------------------------------------------------
+    def _run(self):
+        _set_fine_timer_slack()
+        self._thread_ident = threading.get_ident()
+        try:
+            self._loop()
+        finally:
+            self._thread_ident = None
+
+    def _loop(self):
+        monotonic = time.monotonic
+        deadline = monotonic()
+        while self._running:
+            start = monotonic()
+            late = start - deadline
+            if late > self._max_late:
+                self._max_late = late
+            tick = self._ticks
+            members = self._members
+            try:
+                for m in members:
+                    m.pre(tick)
+                for m in members:
+                    m.do()
+                for m in members:
+                    m.post()
+            except Exception:
+                _throttle.log(logging.ERROR, "tick", "%s: unexpected error in a tick", self._name, exc_info=True)
+            self._ticks = tick + 1
+            if self._waiters:
+                with self._cv:
+                    for m in members:
+                        m.settle(tick)
+                    self._cv.notify_all()
+            end = monotonic()
+            if end - start > self._max_busy:
+                self._max_busy = end - start
+            period = self._period
+            deadline += period
+            if end > deadline:
+                self._overruns += 1
+                missed = int((end - deadline) / period)
+                if missed:
+                    self._skipped += missed
+                    deadline += missed * period
+                _throttle.log(logging.WARNING, (self._name, "overrun"),
+                              "%s: tick took %.0f us, longer than the period (%.0f us): overrun",
+                              self._name, (end - start) * 1e6, period * 1e6)
+                continue
+            deadline = self._sleep_until(deadline, start)
+
+    def _sleep_until(self, deadline, start):
+        """Sleep to deadline; on set_rate/stop return the re-anchored deadline early."""
+        monotonic, sleep = time.monotonic, time.sleep
+        while True:
+            if self._interrupt:
+                if not self._running:
+                    return deadline
+                self._interrupt = False
+                deadline = start + self._period
+            remaining = deadline - monotonic()
+            if remaining > _SLEEP_CHUNK + _SPIN:
+                sleep(_SLEEP_CHUNK)
+                continue
+            if remaining > _SPIN:
+                sleep(remaining - _SPIN)
+            while monotonic() < deadline:
+                pass
+            return deadline
+
+    # ---- state requests ------------------------------------------------------------
+    def _find(self, comp):
+        for m in self._members:
+            if m.ref._is_equivalent(comp):
+                return m
+        return None
+
+    def _request(self, comp, kind, required):
+        with self._cv:
+            m = self._find(comp)
+            if m is None:
+                _log.error("%s: %s_component: the component is not a participant of this EC", self._name, kind)
+                return RTC.BAD_PARAMETER
+            if m.curr is not required or m.next is not required:
+                _log.warning("%s: %s_component refused: the component is %s, not %s",
+                             self._name, kind, m.curr, required)
+                return RTC.PRECONDITION_NOT_MET
+            if not self._running:
+                _log.warning("%s: %s_component refused: the execution context is stopped", self._name, kind)
+                return RTC.PRECONDITION_NOT_MET
+            m.request_seq += 1
+            seq = m.request_seq
+            m.request = kind
+            if not self._sync[kind] or self.isCurrentThread():
+                return OK
+            self._waiters += 1
+            try:
+                done = self._cv.wait_for(lambda: m.settled_seq >= seq, self._timeout[kind])
+            finally:
+                self._waiters -= 1
+            curr, nxt = m.outcome if done else (m.curr, m.next)
+        target = ACTIVE if kind is _ACTIVATE else INACTIVE
+        if curr is target and nxt is target:
+            return OK
+        if not done:
+            _log.error("%s: %s_component: no transition within %.3f s (EC blocked?)",
+                       self._name, kind, self._timeout[kind])
+        elif ERROR in (curr, nxt):
+            _log.error("%s: %s_component: the component went to ERROR", self._name, kind)
+            return RTC.PRECONDITION_NOT_MET if kind is not _RESET else RTC.RTC_ERROR
+        return RTC.RTC_ERROR
+
+    # ---- CORBA: ExecutionContext ------------------------------------------------------
+    def is_running(self):
+        return self._running
+
+    def start(self):
+        """on_startup for every member in the caller's thread, then start ticking."""
+        with self._lock:
+            if self._running:
+                return RTC.PRECONDITION_NOT_MET
+            for m in self._members:
+                m.on_startup(m.handle)
+            self._reset_stats()
+            self._running = True
+            self._interrupt = False
+            self._thread = threading.Thread(target=self._run, name="rtmlite-%s" % self._name, daemon=True)
+            self._thread.start()
+        return OK
+
+    def stop(self):
+        """Stop ticking (after the current tick), then on_shutdown in the caller's thread."""
+        with self._lock:
+            if not self._running:
+                return RTC.PRECONDITION_NOT_MET
+            self._running = False
+            self._interrupt = True
+            thread = self._thread
+        if thread is not threading.current_thread():
+            thread.join()
+        for m in self._members:
+            m.on_shutdown(m.handle)
+        return OK
+
+    def get_rate(self):
+        return self._rate
+
+    def set_rate(self, rate):
+        """New rate from the next tick on; on_rate_changed for every member, synchronously."""
+        if not (rate > 0 and math.isfinite(rate)):
+            return RTC.BAD_PARAMETER
+        self._rate = float(rate)
+        self._period = 1.0 / self._rate
+        self._interrupt = True
+        ret = OK
+        for m in self._members:
+            result = m.on_rate_changed(m.handle)
+            if result != OK:
+                m.next = ERROR
+                ret = result
+        return ret
+
+    def add_component(self, comp):
+        """Join a foreign component (attach_context gives its handle); effective at once."""
+        if CORBA.is_nil(comp):
+            return RTC.BAD_PARAMETER
+        with self._lock:
+            if self._find(comp) is not None:
+                _log.error("%s: add_component: the component is already a participant", self._name)
+                return RTC.BAD_PARAMETER
+            try:
+                handle = comp.attach_context(self.getObjRef())
+            except Exception as err:
+                _log.error("%s: add_component: attach_context failed: %r", self._name, err)
+                return RTC.BAD_PARAMETER
+            if handle < 0:
+                return RTC.BAD_PARAMETER
+            servant = _local_servant(comp)
+            self._members = self._members + (_Member(comp, handle, self._cv, servant, False, self._name),)
+        return OK
+
+    def remove_component(self, comp):
+        """Leave a foreign component (detach_context); the owner cannot be removed."""
+        with self._lock:
+            m = self._find(comp)
+            if m is None or m.owner:
+                return RTC.BAD_PARAMETER
+            self._members = tuple(x for x in self._members if x is not m)
+        try:
+            return comp.detach_context(m.handle)
+        except Exception as err:
+            _log.error("%s: remove_component: detach_context failed: %r", self._name, err)
+            return RTC.RTC_OK
+
+    def activate_component(self, comp):
+        return self._request(comp, _ACTIVATE, INACTIVE)
+
+    def deactivate_component(self, comp):
+        return self._request(comp, _DEACTIVATE, ACTIVE)
+
+    def reset_component(self, comp):
+        return self._request(comp, _RESET, ERROR)
+
+    def get_component_state(self, comp):
+        m = self._find(comp)
+        return m.curr if m is not None else RTC.CREATED_STATE
+
+    def get_kind(self):
+        return RTC.PERIODIC
+
+    # ---- CORBA: ExecutionContextService -------------------------------------------------
+    def get_profile(self):
+        participants = [m.ref for m in self._members if not m.owner]
+        yes_no = "YES" if self._sync[_ACTIVATE] else "NO"
+        props = [("type", "PeriodicExecutionContext"), ("rate", "%g" % self._rate),
+                 ("sync_transition", yes_no), ("transition_timeout", "%g" % self._timeout[_ACTIVATE])]
+        props += [("stats." + key, "%g" % value) for key, value in self.stats().items() if key != "rate"]
+        nvlist = [SDOPackage.NameValue(name, CORBA.Any(CORBA.TC_string, value)) for name, value in props]
+        return RTC.ExecutionContextProfile(RTC.PERIODIC, self._rate, self._owner_ref, participants, nvlist)
