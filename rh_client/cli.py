@@ -1,0 +1,315 @@
+"""rh-gripper: open, close, stop and query the RH gripper through RH_HandCtrlWrapper.
+
+    rh-gripper [--naming HOST:PORT] [--component NAME] COMMAND [options]
+
+    open | close | stop  [--wait] [--timeout S]   the service operation; with --wait,
+                                                  until the motion has ended
+    cond | mode                                   print the condition / mode
+    watch [--count N] [--duration S]              print each change of GripperStatus
+
+The component is found in the naming service by its instance name, bound either as
+``NAME.rtc`` or under OpenRTM's default ``HOST.host_cxt/NAME.rtc`` (a full naming path,
+or an rtshell path ``/host:port/...``, works too). The ``com_tool_ctrl`` reference is
+obtained the standard OpenRTM way, by connecting to the service port
+``ComRHHandWrap`` and taking the IOR it publishes; the connector is released on exit.
+So this also works against the original C++ component.
+
+Exit status (see :data:`EXIT`): 0 done; 1 the component answered with an error code;
+2 usage; 3 the motion ended without reaching its target (stopped, obstruction, timeout,
+...); 4 --wait gave up; 5 the component is not active; 6 naming service, component or
+port not found; 7 communication failure.
+"""
+from __future__ import annotations
+
+import argparse
+import queue
+import signal
+import sys
+import threading
+import time
+
+from omniORB import CORBA
+
+from rh_client import codes
+from rh_client import rtc as rtclib
+
+EXIT = {
+    "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
+    "not_active": 5, "not_found": 6, "communication": 7,
+}
+SERVICE_PORT = "ComRHHandWrap"
+SERVICE_TYPE = "com_tool_ctrl"
+SERVICE_INSTANCE = "com_tool_ctrl"
+STATUS_PORT = "GripperStatus"
+DEFAULT_COMPONENT = "RH_HandCtrlWrapper0"
+POLL_INTERVAL = 0.01
+TARGET = {"open": codes.Condition.OPEN, "close": codes.Condition.CLOSED}
+
+
+class CommandFailed(Exception):
+    """Ends a command with an exit status and a message."""
+
+    def __init__(self, status, message):
+        super().__init__(message)
+        self.status = status
+
+
+def _failure(err, what):
+    """CORBA exception of a call -> CommandFailed with the right status."""
+    if rtclib.is_not_active(err):
+        return CommandFailed(EXIT["not_active"], "%s: the component is not active (its "
+                             "com_tool_ctrl exists only while it is ACTIVE; activate it, "
+                             "e.g. with rtact)" % what)
+    return CommandFailed(EXIT["communication"], "%s: %s" % (what, rtclib.describe(err)))
+
+
+class Gripper:
+    """A connection to one component's com_tool_ctrl (and, if it has one, GripperStatus)."""
+
+    def __init__(self, orb, naming, component, port=SERVICE_PORT, instance=SERVICE_INSTANCE):
+        self.orb = orb
+        address, path = rtclib.split_rtshell_path(component, naming)
+        try:
+            self.path, self.rtc = rtclib.Naming(orb, address).find_component(path)
+            self.address = address
+            service_port = rtclib.find_port(self.rtc, port)
+        except rtclib.NotFoundError as err:
+            raise CommandFailed(EXIT["not_found"], str(err)) from None
+        try:
+            self.connection, obj = rtclib.connect_service(orb, service_port, SERVICE_TYPE,
+                                                          instance, name="rh_gripper")
+        except rtclib.NotActiveError as err:
+            raise CommandFailed(EXIT["not_active"], str(err)) from None
+        except rtclib.ConnectError as err:
+            raise CommandFailed(EXIT["not_found"], "%s: %s" % (port, err)) from None
+        from rh_idl import _GlobalIDL
+        self.service = obj._narrow(_GlobalIDL.com_tool_ctrl) if obj is not None else None
+        if self.service is None:
+            self.connection.close()
+            raise CommandFailed(EXIT["not_found"], "%s publishes no com_tool_ctrl" % port)
+
+    def call(self, operation):
+        """Invoke an operation of com_tool_ctrl; its return value."""
+        try:
+            return getattr(self.service, operation)()
+        except CORBA.Exception as err:
+            raise _failure(err, operation) from None
+
+    def status_port(self):
+        """The GripperStatus OutPort, or None (e.g. the original C++ component)."""
+        try:
+            return rtclib.find_port(self.rtc, STATUS_PORT)
+        except rtclib.NotFoundError:
+            return None
+
+    def length_unit(self):
+        """The component's length_unit (from its active configuration set), default "m"."""
+        try:
+            conf = self.rtc.get_configuration()
+            active = conf.get_active_configuration_set()
+            return rtclib.nv_dict(active.configuration_data).get("length_unit", "m").strip()
+        except CORBA.Exception:
+            return "m"
+
+    def close(self):
+        self.connection.close()
+
+
+class StatusFeed:
+    """GripperStatus samples, tapped from the component's OutPort, in a queue."""
+
+    def __init__(self, orb, port):
+        self.samples = queue.Queue()
+        self.tap = rtclib.Tap(orb, port, self.samples.put, name="rh_gripper_status")
+
+    def close(self):
+        self.tap.close()
+
+
+def format_status(sample, unit):
+    """One GripperStatus sample as a line: time, mode, condition, width, held, reason."""
+    values = list(sample.data) + [0.0] * (5 - len(sample.data))
+    mode, cond, width, held, reason = values[:5]
+    stamp = time.strftime("%H:%M:%S", time.localtime(sample.tm.sec))
+    return "%s.%03d  %-8s %-11s width %s  held %s  reason %s" % (
+        stamp, sample.tm.nsec // 1000000, codes.mode_name(mode), codes.condition_name(cond),
+        "unknown" if width < 0 else "%.4g %s" % (width, unit),
+        "%.4g %s" % (held, unit) if held else "-", codes.reason_name(reason))
+
+
+def _command(gripper, args, out):
+    operation = "gripper_" + args.command
+    result = gripper.call(operation)
+    print("%s -> %d %s" % (operation, result, codes.result_name(result)), file=out)
+    if result != codes.Result.OK:
+        return EXIT["refused"]
+    if not args.wait:
+        return EXIT["ok"]
+    port = gripper.status_port()
+    feed = StatusFeed(gripper.orb, port) if port is not None else None
+    try:
+        return _wait(gripper, args, feed, out)
+    finally:
+        if feed is not None:
+            feed.close()
+
+
+def _wait(gripper, args, feed, out):
+    """Poll get_mode until STANDBY; the end condition decides the exit status."""
+    start = time.monotonic()
+    deadline = start + args.timeout
+    while True:
+        mode = gripper.call("get_mode")
+        if mode == codes.Mode.STANDBY:
+            break
+        if mode == codes.ERROR:
+            print("get_mode -> -1: the component reports an abnormal state", file=out)
+            return EXIT["refused"]
+        if time.monotonic() > deadline:
+            print("still %s after %.1f s (--timeout)" % (codes.mode_name(mode), args.timeout),
+                  file=out)
+            return EXIT["wait_timeout"]
+        time.sleep(POLL_INTERVAL)
+    elapsed = time.monotonic() - start
+    cond = gripper.call("get_cond")
+    detail = ""
+    if feed is not None:
+        detail = _final_status(feed, gripper.length_unit())
+    print("%s after %.2f s%s" % (codes.condition_name(cond), elapsed, detail), file=out)
+    target = TARGET.get(args.command)
+    if target is None or cond == target:
+        return EXIT["ok"]
+    return EXIT["interrupted"]
+
+
+def _final_status(feed, unit, patience=0.5):
+    """", reason ..., width ..." from the first STANDBY status sample, or "" if none."""
+    deadline = time.monotonic() + patience
+    while True:
+        try:
+            sample = feed.samples.get(timeout=max(0.0, deadline - time.monotonic()))
+        except queue.Empty:
+            return ""
+        if sample.data and int(sample.data[0]) == codes.Mode.STANDBY and len(sample.data) >= 5:
+            mode, cond, width, held, reason = sample.data[:5]
+            text = " (%s, width %.4g %s" % (codes.reason_name(reason), width, unit)
+            if held:
+                text += ", holding an object of %.4g %s" % (held, unit)
+            return text + ")"
+
+
+def _query(gripper, args, out):
+    operation = "get_" + args.command
+    value = gripper.call(operation)
+    name = (codes.condition_name if args.command == "cond" else codes.mode_name)(value)
+    print("%d %s" % (value, name), file=out)
+    return EXIT["refused"] if value == codes.ERROR else EXIT["ok"]
+
+
+def _watch(gripper, args, out):
+    port = gripper.status_port()
+    if port is None:
+        raise CommandFailed(EXIT["not_found"], "the component has no %s port" % STATUS_PORT)
+    unit = gripper.length_unit()
+    feed = StatusFeed(gripper.orb, port)
+    print("watching %s:%s (Ctrl-C to stop)" % (gripper.path, STATUS_PORT), file=out, flush=True)
+    last, printed = None, 0
+    end = time.monotonic() + args.duration if args.duration else None
+    try:
+        while args.count is None or printed < args.count:
+            timeout = 0.2 if end is None else min(0.2, end - time.monotonic())
+            if timeout <= 0:
+                break
+            try:
+                sample = feed.samples.get(timeout=timeout)
+            except queue.Empty:
+                continue
+            values = tuple(sample.data)
+            if values == last:
+                continue
+            last = values
+            print(format_status(sample, unit), file=out, flush=True)
+            printed += 1
+    except KeyboardInterrupt:
+        pass
+    finally:
+        feed.close()
+    return EXIT["ok"]
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="rh-gripper", description="Open, close, stop and query the RH gripper "
+        "through RH_HandCtrlWrapper's com_tool_ctrl service.",
+        epilog="Exit status: 0 done, 1 error code from the component, 2 usage, 3 motion "
+        "ended without reaching its target, 4 --wait timed out, 5 component not active, "
+        "6 not found, 7 communication failure.")
+    parser.add_argument("--naming", "-n", default=rtclib.DEFAULT_NAMING, metavar="HOST:PORT",
+                        help="naming service (default %(default)s)")
+    parser.add_argument("--component", "-c", default=DEFAULT_COMPONENT, metavar="NAME",
+                        help="instance name or naming path (default %(default)s)")
+    parser.add_argument("--port", default=SERVICE_PORT, help="service port (default %(default)s)")
+    parser.add_argument("--instance", default=SERVICE_INSTANCE,
+                        help="provider instance name (default %(default)s)")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, text in (("open", "open the gripper"), ("close", "close the gripper"),
+                       ("stop", "stop the gripper's motion")):
+        cmd = sub.add_parser(name, help=text)
+        cmd.add_argument("--wait", action="store_true", help="wait until the motion has ended")
+        cmd.add_argument("--timeout", type=float, default=30.0,
+                         help="seconds --wait waits at most (default %(default)s)")
+    sub.add_parser("cond", help="print the condition (0 closed, 1 open, 2 moving, "
+                   "3 interrupted, -1 abnormal)")
+    sub.add_parser("mode", help="print the mode (0 standby, 1 opening, 2 closing, -1 abnormal)")
+    watch = sub.add_parser("watch", help="print each change of GripperStatus")
+    watch.add_argument("--count", type=int, help="stop after this many lines")
+    watch.add_argument("--duration", type=float, help="stop after this many seconds")
+    return parser
+
+
+def _sigterm_as_interrupt():
+    """SIGTERM ends a command like Ctrl-C, so connectors are still released."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def main(argv=None, orb=None, out=None):
+    """The command; returns the exit status. ``orb`` and ``out`` may be injected."""
+    out = out or sys.stdout
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        return EXIT["usage"] if exit_.code else EXIT["ok"]
+    previous = _sigterm_as_interrupt()
+    gripper = None
+    own_orb = orb is None
+    try:
+        orb = orb or rtclib.get_orb()
+        gripper = Gripper(orb, args.naming, args.component, args.port, args.instance)
+        if args.command in ("open", "close", "stop"):
+            return _command(gripper, args, out)
+        if args.command in ("cond", "mode"):
+            return _query(gripper, args, out)
+        return _watch(gripper, args, out)
+    except CommandFailed as err:
+        print("rh-gripper: %s" % err, file=sys.stderr)
+        return err.status
+    except KeyboardInterrupt:
+        print("rh-gripper: interrupted", file=sys.stderr)
+        return EXIT["interrupted"] if args.command in TARGET else EXIT["ok"]
+    finally:
+        if gripper is not None:
+            gripper.close()
+        if own_orb:
+            rtclib.shutdown_orb()
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
