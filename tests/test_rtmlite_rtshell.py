@@ -118,6 +118,13 @@ def system(tmp_path_factory):
         service.stop()
 
 
+def state(directory, name):
+    """The state column of `rtls -l` for one entry."""
+    line = lines_with(name, rtshell("rtls", "-l", directory).stdout)
+    assert line, "%s not listed in %s" % (name, directory)
+    return line[0].split()[0]
+
+
 def lines_with(text, output):
     return [line for line in output.splitlines() if text in line]
 
@@ -128,8 +135,8 @@ def test_rtls_lists_both_formats(system):
     host_dir = rtshell("rtls", "-l", "%s/%s.host_cxt/" % (system["root"], HOST)).stdout
     for name in ("Probe0.rtc", "Probe1.rtc"):
         line = lines_with(name, host_dir)
-        assert line and "Inactive" in line[0], host_dir
-        assert "2/0" in line[0], host_dir              # 2 ports, none connected
+        assert line and line[0].split()[0] == "Inactive", host_dir
+        assert "4/0" in line[0], host_dir              # 4 ports, none connected
     root = rtshell("rtls", system["root"] + "/").stdout
     assert "Probe0.rtc" in root and "%s.host_cxt/" % HOST in root, root
 
@@ -157,7 +164,7 @@ def test_rtcon_data_arrives_and_rtdis_stops_it(system):
     rtshell("rtcon", p0 + ":out", p1 + ":in")
     try:
         line = lines_with("Probe0.rtc", rtshell("rtls", "-l", "%s/%s.host_cxt/" % (system["root"], HOST)).stdout)
-        assert "2/1" in line[0], line
+        assert "4/1" in line[0], line
         rtcd.mark()
         rtshell("rtact", p1)
         rtshell("rtact", p0)
@@ -170,7 +177,7 @@ def test_rtcon_data_arrives_and_rtdis_stops_it(system):
     finally:
         rtshell("rtdis", p0 + ":out", p1 + ":in")
     line = lines_with("Probe0.rtc", rtshell("rtls", "-l", "%s/%s.host_cxt/" % (system["root"], HOST)).stdout)
-    assert "2/0" in line[0], line
+    assert "4/0" in line[0], line
     rtcd.mark()
     rtshell("rtdeact", p0)
     rtshell("rtdeact", p1)
@@ -179,12 +186,29 @@ def test_rtcon_data_arrives_and_rtdis_stops_it(system):
     assert len(lines_with("PROBE Probe1 received", rtcd.since_mark())) <= 1, rtcd.since_mark()
 
 
+def test_service_port_call_through_rtcon(system):
+    p0, p1, rtcd = system["p0"], system["p1"], system["rtcd"]
+    out = rtshell("rtcat", "-l", p1).stdout
+    assert "CorbaPort: svc" in out and "CorbaPort: req" in out and "com_tool_ctrl" in out, out
+    rtshell("rtcon", p0 + ":req", p1 + ":svc")
+    rtcd.mark()
+    try:
+        rtshell("rtact", p1)                  # a provider answers only while its RTC is ACTIVE
+        rtshell("rtact", p0)
+        rtcd.wait_for("PROBE Probe0 called get_mode -> 1")
+        assert "PROBE Probe1 served get_mode" in rtcd.since_mark()
+    finally:
+        rtshell("rtdeact", p0)
+        rtshell("rtdeact", p1)
+        rtshell("rtdis", p0 + ":req", p1 + ":svc")
+
+
 def test_rtact_rtdeact_rtreset_callbacks(system):
     d0, direct = system["d0"], system["direct"]
     direct.mark()
     rtshell("rtact", d0)
     direct.wait_for("PROBE Probe0 onActivated")
-    assert "Active" in lines_with("Probe0.rtc", rtshell("rtls", "-l", system["root"] + "/").stdout)[0]
+    assert state(system["root"] + "/", "Probe0.rtc") == "Active"
     rtshell("rtdeact", d0)
     direct.wait_for("PROBE Probe0 onDeactivated")
     # drive it into ERROR (fail=1 makes onExecute return RTC_ERROR), then reset it
@@ -192,7 +216,7 @@ def test_rtact_rtdeact_rtreset_callbacks(system):
     rtshell("rtact", d0, check=False)            # lands in ERROR: rtact may report the failure
     direct.wait_for("PROBE Probe0 onAborting")
     direct.wait_for("PROBE Probe0 onError")
-    assert "Error" in lines_with("Probe0.rtc", rtshell("rtls", "-l", system["root"] + "/").stdout)[0]
+    assert state(system["root"] + "/", "Probe0.rtc") == "Error"
     rtshell("rtconf", d0, "set", "fail", "0")
     rtshell("rtreset", d0)
     direct.wait_for("PROBE Probe0 onReset")
@@ -200,7 +224,7 @@ def test_rtact_rtdeact_rtreset_callbacks(system):
     order = [line.split()[2] for line in lines_with("PROBE Probe0 on", out)]
     assert order == ["onActivated", "onDeactivated", "onActivated", "onDeactivated", "onAborting",
                      "onError", "onReset"], order          # ACTIVE -> ERROR runs onDeactivated
-    assert "Inactive" in lines_with("Probe0.rtc", rtshell("rtls", "-l", system["root"] + "/").stdout)[0]
+    assert state(system["root"] + "/", "Probe0.rtc") == "Inactive"
 
 
 def test_rtconf_set_and_act_change_the_bound_variables(system):
@@ -226,7 +250,9 @@ def test_rtexit_and_sigterm_remove_the_names(tmp_path, fresh_naming_service, pro
     root = "/%s" % fresh_naming_service.address
     rtcd = start_rtcd(processes.start, rtc_conf(tmp_path, fresh_naming_service, name="a.conf"))
     direct = start_direct(processes.start, rtc_conf(tmp_path, fresh_naming_service, formats="%n.rtc",
-                                                    rtcd=False, name="b.conf"))
+                                                    rtcd=False, name="b.conf",
+                                                    extra="manager.components.preactivation: Probe0\n"))
+    assert state(root + "/", "Probe0.rtc") == "Active"      # manager.components.preactivation
     rtshell("rtexit", "%s/%s.host_cxt/Probe0.rtc" % (root, HOST))
     rtcd.wait_for("PROBE Probe0 onFinalize")
     assert rtcd.process.popen.wait(10) == 0           # the last component gone: the manager exits
@@ -257,7 +283,7 @@ def test_rtcryo_then_rtresurrect_restores_connections_and_configuration(tmp_path
     assert rtshell("rtconf", p1, "get", "gain").stdout.strip() == "4.25"
     assert rtshell("rtconf", p0, "get", "label").stdout.strip() == "saved"
     line = lines_with("Probe0.rtc", rtshell("rtls", "-l", "%s/%s.host_cxt/" % (root, HOST)).stdout)
-    assert "2/1" in line[0], line
+    assert "4/1" in line[0], line
     rtshell("rtact", p1)
     rtshell("rtact", p0)
     second.wait_for("PROBE Probe1 received [")

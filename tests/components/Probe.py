@@ -7,11 +7,16 @@ so a test reads what ran from the process output:
 - OutPort ``out`` (TimedDoubleSeq) sends ``[count, gain]`` every tick while ACTIVE;
 - InPort ``in`` prints every new sample as ``received [..]``;
 - configuration ``gain`` (double), ``label`` (string), ``fail`` (int: 1 makes onExecute
-  return RTC_ERROR); the bound values are printed whenever onExecute/onActivated sees them change.
+  return RTC_ERROR); the bound values are printed whenever onExecute/onActivated sees them change;
+- service port ``svc`` provides ``com_tool_ctrl`` (interface instance ``probe_svc``): each call
+  prints ``served <op>`` and returns the number of calls served so far;
+- service port ``req`` requires it: once per activation, when connected, onExecute calls
+  ``get_mode()`` and prints ``called get_mode -> <result>``.
 Run directly (``python Probe.py -f rtc.conf``) or preload it in an rtcd.
 """
 import sys
 
+from rh_idl import _GlobalIDL, _GlobalIDL__POA
 from rtmlite.runtime import OpenRTM_aist, RTC
 
 probe_spec = ["implementation_id", "Probe",
@@ -34,6 +39,34 @@ probe_spec = ["implementation_id", "Probe",
               ""]
 
 
+class ProbeService(_GlobalIDL__POA.com_tool_ctrl):
+    """Counts and reports the calls it serves."""
+
+    def __init__(self, note):
+        self._note = note
+        self._served = 0
+
+    def _serve(self, op):
+        self._served += 1
+        self._note("served %s" % op)
+        return self._served
+
+    def gripper_open(self):
+        return self._serve("gripper_open")
+
+    def gripper_close(self):
+        return self._serve("gripper_close")
+
+    def gripper_stop(self):
+        return self._serve("gripper_stop")
+
+    def get_cond(self):
+        return self._serve("get_cond")
+
+    def get_mode(self):
+        return self._serve("get_mode")
+
+
 class Probe(OpenRTM_aist.DataFlowComponentBase):
     """Echoes what happens to it on stdout."""
 
@@ -46,6 +79,11 @@ class Probe(OpenRTM_aist.DataFlowComponentBase):
         self._gain = [2.0]
         self._label = ["probe"]
         self._fail = [0]
+        self._svcPort = OpenRTM_aist.CorbaPort("svc")
+        self._service = ProbeService(self._note)
+        self._reqPort = OpenRTM_aist.CorbaPort("req")
+        self._required = OpenRTM_aist.CorbaConsumer(interfaceType=_GlobalIDL.com_tool_ctrl)
+        self._called = False
         self._count = 0
         self._seen = None
 
@@ -64,6 +102,10 @@ class Probe(OpenRTM_aist.DataFlowComponentBase):
         self.bindParameter("fail", self._fail, "0")
         self.addInPort("in", self._inIn)
         self.addOutPort("out", self._outOut)
+        self._svcPort.registerProvider("probe_svc", "com_tool_ctrl", self._service)
+        self.addPort(self._svcPort)
+        self._reqPort.registerConsumer("probe_svc", "com_tool_ctrl", self._required)
+        self.addPort(self._reqPort)
         self._note("onInitialize")
         return RTC.RTC_OK
 
@@ -82,6 +124,7 @@ class Probe(OpenRTM_aist.DataFlowComponentBase):
     def onActivated(self, ec_id):
         self._note("onActivated")
         self._note_config()
+        self._called = False
         return RTC.RTC_OK
 
     def onDeactivated(self, ec_id):
@@ -107,6 +150,9 @@ class Probe(OpenRTM_aist.DataFlowComponentBase):
         self._note_config()
         if self._fail[0]:
             return RTC.RTC_ERROR
+        if not self._called and self._required._ptr() is not None:
+            self._called = True
+            self._note("called get_mode -> %s" % self._required._ptr().get_mode())
         if self._inIn.isNew():
             data = self._inIn.read()
             self._note("received %s" % list(data.data))

@@ -1,0 +1,91 @@
+"""Opt-in: the same Probe component on rtmlite and on OpenRTM-aist-Python, talking to each other.
+
+Skipped unless OpenRTM_aist is importable. Data goes both ways (rtcon out -> in in each
+direction, values checked on arrival) and a com_tool_ctrl service call is made each way.
+"""
+import importlib.util
+import os
+import sys
+
+import pytest
+
+import rtsupport
+from rtsupport import rtshell, wait_until
+
+pytestmark = [
+    pytest.mark.openrtm,
+    pytest.mark.skipif(importlib.util.find_spec("OpenRTM_aist") is None,
+                       reason="opt-in interop test: OpenRTM-aist-Python (OpenRTM_aist) is not installed "
+                              "here; install it into this venv to compare rtmlite with the real OpenRTM"),
+]
+
+PROBE = os.path.join(rtsupport.REPO, "tests", "components", "Probe.py")
+RUNTIMES = ("embedded", "openrtm")
+
+
+def conf_for(tmp_path, service, runtime):
+    path = tmp_path / ("%s.conf" % runtime)
+    path.write_text("\n".join([
+        "corba.nameservers: %s" % service.address,
+        "corba.endpoints: 127.0.0.1:",
+        "naming.formats: %s.host_cxt/%%n.rtc" % runtime,
+        "logger.file_name: stdout",
+        "exec_cxt.periodic.rate: 50",
+        "manager.shutdown_auto: NO",
+    ]) + "\n")
+    return str(path)
+
+
+def env_for(runtime):
+    """OpenRTM brings its own RTC stubs: keep rtctree's top-level copy off its path."""
+    env = rtsupport.child_env(RH_RTM_RUNTIME=runtime)
+    if runtime == "openrtm":
+        env["PYTHONPATH"] = os.pathsep.join(p for p in env["PYTHONPATH"].split(os.pathsep)
+                                            if p != rtsupport.RTCTREE_STUBS)
+    return env
+
+
+@pytest.fixture
+def pair(tmp_path, fresh_naming_service, processes):
+    procs, paths = {}, {}
+    for runtime in RUNTIMES:
+        procs[runtime] = processes.start([sys.executable, PROBE, "-f", conf_for(tmp_path, fresh_naming_service,
+                                                                                 runtime)],
+                                         env=env_for(runtime), name=runtime)
+        paths[runtime] = "/%s/%s.host_cxt/Probe0.rtc" % (fresh_naming_service.address, runtime)
+    for runtime in RUNTIMES:
+        wait_until(lambda: rtshell("rtcat", paths[runtime], check=False).returncode == 0, 30,
+                   interval=0.5, what="%s Probe0 registered" % runtime)
+    yield procs, paths
+    for runtime in RUNTIMES:
+        rtshell("rtdeact", paths[runtime], check=False)
+
+
+def output_has(proc, text):
+    return text in proc.output() or not proc.alive()
+
+
+def test_data_both_ways(pair):
+    procs, paths = pair
+    rtshell("rtcon", paths["embedded"] + ":out", paths["openrtm"] + ":in")
+    rtshell("rtcon", paths["openrtm"] + ":out", paths["embedded"] + ":in")
+    for runtime in RUNTIMES:
+        rtshell("rtact", paths[runtime])
+    for runtime in RUNTIMES:
+        wait_until(lambda: output_has(procs[runtime], "PROBE Probe0 received ["), 10,
+                   what="data arriving at the %s Probe" % runtime)
+        line = next(l for l in procs[runtime].output().splitlines() if "PROBE Probe0 received [" in l)
+        values = eval(line.split("received ")[1])
+        assert len(values) == 2 and values[1] == 2.0 and values[0] >= 1.0, line
+
+
+def test_service_call_each_way(pair):
+    procs, paths = pair
+    rtshell("rtcon", paths["embedded"] + ":req", paths["openrtm"] + ":svc")
+    rtshell("rtcon", paths["openrtm"] + ":req", paths["embedded"] + ":svc")
+    for runtime in RUNTIMES:
+        rtshell("rtact", paths[runtime])
+    for runtime in RUNTIMES:
+        wait_until(lambda: output_has(procs[runtime], "PROBE Probe0 called get_mode -> 1"), 10,
+                   what="the %s Probe's service call" % runtime)
+        assert "PROBE Probe0 served get_mode" in procs[runtime].output()
