@@ -1,0 +1,177 @@
+"""``python -m bench``: run the cases, print the table, write the JSON.
+
+    python -m bench                        # default: 20 s windows, both runtimes if OpenRTM exists
+    python -m bench --full                 # the issue's 10-minute windows
+    python -m bench --runtime embedded --duration 5 --cases bare,main
+"""
+import argparse
+import datetime
+import json
+import math
+import os
+import shlex
+import shutil
+import sys
+import tempfile
+import time
+
+from bench import cases, machine, report
+from bench.procs import REPO
+
+CASES = ("bare", "main", "cost", "throughput")
+RUNTIMES = ("embedded", "openrtm")
+OPENRTM_CANDIDATES = (sys.executable, "/opt/openrtm-venv/bin/python")
+FULL_DURATION_S = 600.0
+
+
+def find_openrtm_python():
+    """The first candidate interpreter that can import OpenRTM_aist, or None."""
+    for python in OPENRTM_CANDIDATES:
+        if os.path.exists(python) and machine.interpreter(python).get("openrtm_aist"):
+            return python
+    return None
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="python -m bench", description=__doc__.splitlines()[0])
+    p.add_argument("--duration", type=float, default=20.0,
+                   help="seconds per window at the nominal rate (default 20)")
+    p.add_argument("--full", action="store_true",
+                   help="the issue's runs: %.0f-minute windows" % (FULL_DURATION_S / 60))
+    p.add_argument("--rate", type=float, default=1000.0, help="nominal rate in Hz (default 1000)")
+    p.add_argument("--runtime", choices=RUNTIMES + ("both",), default=None,
+                   help="default: both when an OpenRTM interpreter is found, else embedded")
+    p.add_argument("--openrtm-python", default=None,
+                   help="interpreter with OpenRTM_aist (default: this one or /opt/openrtm-venv)")
+    p.add_argument("--cases", default=",".join(CASES),
+                   help="comma list of %s (default all)" % ",".join(CASES))
+    p.add_argument("--throughput-rates", default=",".join(
+        "%g" % r for r in cases.Settings.throughput_rates), help="Hz, comma list, ascending")
+    p.add_argument("--step-duration", type=float, default=5.0,
+                   help="seconds per throughput step (default 5)")
+    p.add_argument("--jointnum", type=int, default=6)
+    p.add_argument("--out", default=os.path.join(REPO, "out", "bench", "results.json"))
+    p.add_argument("--keep-raw", action="store_true",
+                   help="keep the raw recordings (.npz) next to the JSON")
+    args = p.parse_args(argv)
+    chosen = [c.strip() for c in args.cases.split(",") if c.strip()]
+    unknown = sorted(set(chosen) - set(CASES))
+    if unknown:
+        p.error("unknown case(s) %s; choose from %s" % (", ".join(unknown), ", ".join(CASES)))
+    args.cases = chosen
+    try:
+        args.throughput_rates = tuple(float(r) for r in args.throughput_rates.split(","))
+    except ValueError:
+        p.error("--throughput-rates: a comma list of numbers")
+    if args.full:
+        args.duration = FULL_DURATION_S
+    if args.duration <= 0 or args.rate <= 0 or args.step_duration <= 0:
+        p.error("durations and rates must be > 0")
+    return args
+
+
+def select_runtimes(args):
+    """[(runtime, python)] to run, or raise SystemExit with a reason."""
+    openrtm = args.openrtm_python or find_openrtm_python()
+    wanted = args.runtime or ("both" if openrtm else "embedded")
+    out = []
+    if wanted in ("embedded", "both"):
+        out.append(("embedded", sys.executable))
+    if wanted in ("openrtm", "both"):
+        if not openrtm:
+            raise SystemExit("--runtime %s: no interpreter with OpenRTM_aist found "
+                             "(give --openrtm-python)" % wanted)
+        out.append(("openrtm", openrtm))
+    return out
+
+
+def _clean(value):
+    """JSON without NaN/inf (null instead), so any JSON reader takes the file."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+def _run(errors, what, func, *args):
+    """Run one case; a failure is recorded (with its reason) and does not stop the rest."""
+    print("bench: %s ..." % what, file=sys.stderr, flush=True)
+    t0 = time.monotonic()
+    try:
+        value = func(*args)
+    except cases.CaseError as err:
+        value = {"error": str(err)}
+        errors.append(what)
+        print("bench: %s FAILED: %s" % (what, err), file=sys.stderr, flush=True)
+    value["wall_s"] = time.monotonic() - t0
+    return value
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    runtimes = select_runtimes(args)
+    workdir = tempfile.mkdtemp(prefix="rh-bench-")
+    settings = cases.Settings(duration=args.duration, rate=args.rate,
+                              throughput_rates=args.throughput_rates,
+                              step_duration=args.step_duration, jointnum=args.jointnum,
+                              sample_interval=5.0 if args.duration >= 120 else 1.0,
+                              workdir=workdir)
+    pythons = dict(runtimes)
+    results = {
+        "schema": 1,
+        "command": " ".join(["python -m bench"] + [shlex.quote(a) for a in (
+            sys.argv[1:] if argv is None else argv)]),
+        "started": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+        "machine": machine.describe(pythons),
+        "settings": {"rate_hz": args.rate, "duration_s": args.duration,
+                     "throughput_rates_hz": list(args.throughput_rates),
+                     "step_duration_s": args.step_duration, "jointnum": args.jointnum,
+                     "warmup_s": cases.WARMUP_S, "cases": args.cases,
+                     "runtimes": [r for r, _ in runtimes]},
+        "runtimes": {},
+    }
+    errors = []
+    try:
+        if "bare" in args.cases:
+            results["bare_loop"] = _run(errors, "bare loop", cases.bare, settings)
+        for runtime, python in runtimes:
+            r = results["runtimes"].setdefault(runtime, {})
+            if "main" in args.cases or "throughput" in args.cases:
+                steps = "throughput" in args.cases
+                r.update(_run(errors, "%s: main window%s" % (runtime, " + throughput steps" * steps),
+                              cases.main_and_throughput, settings, runtime, python, steps))
+            if "cost" in args.cases:
+                r["cost"] = _run(errors, "%s: onExecute cost" % runtime, cases.cost, settings,
+                                 runtime, python)
+        results["finished"] = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
+        results["errors"] = errors
+        results["comparison"] = report.comparisons(results)
+        results["targets"] = report.targets(results)
+    finally:
+        if args.keep_raw:
+            raw = os.path.join(os.path.dirname(args.out), "raw")
+            shutil.rmtree(raw, ignore_errors=True)
+            shutil.copytree(workdir, raw)
+        shutil.rmtree(workdir, ignore_errors=True)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w", encoding="utf-8") as f:
+        json.dump(_clean(results), f, indent=1)
+        f.write("\n")
+    m = results["machine"]
+    print("machine: %d cores, %s, kernel %s; %s" % (
+        m["cores"], m["cpu_model"], m["kernel"], "; ".join(
+            "%s: Python %s, omniORB %s%s" % (role, i.get("python"), i.get("omniorb"),
+                                             ", OpenRTM-aist %s" % i["openrtm_aist"]
+                                             if i.get("openrtm_aist") else "")
+            for role, i in m["interpreters"].items())))
+    print("settings: %g Hz, %g s windows, throughput steps %s Hz x %g s" % (
+        args.rate, args.duration, ",".join("%g" % r for r in args.throughput_rates),
+        args.step_duration))
+    print(report.table(results))
+    print("results: %s" % args.out)
+    if errors:
+        print("failed: " + ", ".join(errors), file=sys.stderr)
+    return 1 if errors else 0

@@ -1,0 +1,114 @@
+"""Processes for the benchmark: the test suite's helpers (omniNames, process groups, free
+ports), environments per runtime, rtc.conf files, and /proc sampling of CPU and memory."""
+import os
+import sys
+import threading
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(REPO, "tests"))
+
+from rtsupport import NamingService, Process, child_env, free_port, wait_until  # noqa: E402
+
+__all__ = ["NamingService", "Process", "ProcSampler", "REPO", "env_for", "free_port",
+           "wait_until", "write_rtc_conf"]
+
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+PAGE_KIB = os.sysconf("SC_PAGE_SIZE") // 1024
+
+
+def env_for(runtime):
+    """Environment of a component process under ``runtime`` (embedded|openrtm).
+
+    The working tree goes first on sys.path; the rtctree stub directory that the test
+    helpers add (for rtexit) is left out, because under OpenRTM it would shadow
+    OpenRTM's own top-level ``RTC`` module."""
+    env = child_env(RH_RTM_RUNTIME=runtime)
+    env["PYTHONPATH"] = REPO
+    return env
+
+
+def write_rtc_conf(path, naming_address, rate_hz, component=True):
+    """The project's rtc.conf with this run's naming service, rate and a flat naming
+    format (``<instance>.rtc``). For the component (run as a script, which creates its
+    own instance) its config file by absolute path and no preload; for a peer only the
+    process-wide keys."""
+    keys = {}
+    with open(os.path.join(REPO, "rtc.conf"), encoding="utf-8") as f:
+        for line in f:
+            key, sep, value = line.partition(":")
+            if sep and not line.lstrip().startswith("#"):
+                keys[key.strip()] = value.strip()
+    for key in list(keys):
+        component_key = key.endswith(".config_file") or key == "configuration.active_config"
+        if key.startswith(("manager.modules.", "manager.components.")) or (
+                component_key and not component):
+            del keys[key]
+        elif key.endswith(".config_file"):
+            keys[key] = os.path.join(REPO, keys[key])
+    keys.update({
+        "corba.nameservers": naming_address,
+        "naming.formats": "%n.rtc",
+        "naming.update.enable": "NO",
+        "exec_cxt.periodic.rate": "%g" % rate_hz,
+    })
+    with open(path, "w", encoding="utf-8") as f:
+        f.writelines("%s: %s\n" % item for item in keys.items())
+    return path
+
+
+def proc_cpu_s(pid):
+    """utime + stime of every thread of pid, in seconds."""
+    with open("/proc/%d/stat" % pid, encoding="ascii") as f:
+        fields = f.read().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def proc_rss_kib(pid):
+    with open("/proc/%d/statm" % pid, encoding="ascii") as f:
+        return int(f.read().split()[1]) * PAGE_KIB
+
+
+class ProcSampler:
+    """CPU seconds and resident memory of one process, sampled from /proc on a thread of
+    ours (the measured process does nothing for it)."""
+
+    def __init__(self, pid, interval=1.0):
+        self.pid, self.interval = pid, interval
+        self.samples = []  # (monotonic s, cpu s, rss KiB)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="sampler-%d" % pid, daemon=True)
+
+    def sample(self):
+        try:
+            self.samples.append((time.monotonic(), proc_cpu_s(self.pid), proc_rss_kib(self.pid)))
+        except (OSError, ValueError, IndexError):
+            pass  # the process ended; its last samples stand
+
+    def _run(self):
+        while not self._stop.wait(self.interval):
+            self.sample()
+
+    def __enter__(self):
+        self.sample()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        self.sample()
+
+    def result(self):
+        """CPU share of one core (%) over the sampled window, RSS first/last/max (KiB) and
+        the series."""
+        if len(self.samples) < 2:
+            return {"error": "fewer than two samples of pid %d" % self.pid}
+        (t0, c0, m0), (t1, c1, m1) = self.samples[0], self.samples[-1]
+        rss = [s[2] for s in self.samples]
+        return {
+            "cpu_pct": (c1 - c0) / (t1 - t0) * 100.0,
+            "window_s": t1 - t0,
+            "rss_kib": {"first": m0, "last": m1, "max": max(rss), "min": min(rss)},
+            "series": {"t_s": [round(s[0] - t0, 3) for s in self.samples], "rss_kib": rss},
+        }

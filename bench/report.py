@@ -1,0 +1,173 @@
+"""Figures, ratios, targets and the printed table, from the results dict (pure)."""
+import math
+
+from bench.stats import ratio
+
+# (key path in a runtime's results, label, unit, which way is better)
+# better: "low", "high", or "zero" (closer to 0 is better; compared by absolute value)
+FIGURES = (
+    ("timing.achieved_rate_hz", "achieved rate", "Hz", "high"),
+    ("timing.mean_period_error_pct", "mean period error", "%", "zero"),
+    ("timing.drift_ms", "drift over the window", "ms", "zero"),
+    ("timing.period_ms.p50", "period p50", "ms", "nominal"),
+    ("timing.period_ms.p99", "period p99", "ms", "low"),
+    ("timing.period_ms.p99_9", "period p99.9", "ms", "low"),
+    ("timing.period_ms.max", "period max", "ms", "low"),
+    ("timing.error_p99_pct", "p99 |period error|", "%", "low"),
+    ("timing.overrun_pct", "overruns (>1.5 T)", "%", "low"),
+    ("cost.timing_ec_ticks.period_ms.p99", "EC tick period p99 (host)", "ms", "low"),
+    ("cost.on_execute_ms.p50", "onExecute p50", "ms", "low"),
+    ("cost.on_execute_ms.p99", "onExecute p99", "ms", "low"),
+    ("cost.on_execute_ms.max", "onExecute max", "ms", "low"),
+    ("latency.thpos_th.p50", "ThPos->Th p50", "ms", "low"),
+    ("latency.thpos_th.p99", "ThPos->Th p99", "ms", "low"),
+    ("latency.thpos_th.max", "ThPos->Th max", "ms", "low"),
+    ("latency.jointvel_jointgripvel.p50", "JointVel->JointGripVel p50", "ms", "low"),
+    ("latency.jointvel_jointgripvel.p99", "JointVel->JointGripVel p99", "ms", "low"),
+    ("latency.component_stamp_to_peer.p50", "JointGripVel write->arrival p50", "ms", "low"),
+    ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
+    ("resources.rss_kib.max", "RSS max", "KiB", "low"),
+    ("resources.rss_growth_kib", "RSS growth over the window", "KiB", "zero"),
+    ("resources.rss_growth_kib_per_h", "RSS growth rate", "KiB/h", "zero"),
+    ("throughput.limit_hz", "throughput limit", "Hz", "high"),
+)
+BARE_FIGURES = ("timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
+                "timing.period_ms.p50", "timing.period_ms.p99", "timing.period_ms.p99_9",
+                "timing.period_ms.max", "timing.error_p99_pct", "timing.overrun_pct",
+                "resources.cpu_pct")
+MEMORY_NOISE_KIB = 256   # one pymalloc arena: growth below this over a window is noise
+
+
+def get(tree, path):
+    for key in path.split("."):
+        if not isinstance(tree, dict) or key not in tree:
+            return math.nan
+        tree = tree[key]
+    return tree if isinstance(tree, (int, float)) and not isinstance(tree, bool) else math.nan
+
+
+def at_least_as_good(ours, theirs, better, nominal=None):
+    """Whether ours is at least as good as theirs for a figure (None when not comparable)."""
+    if not (math.isfinite(ours) and math.isfinite(theirs)):
+        return None
+    if better == "low":
+        return ours <= theirs
+    if better == "high":
+        return ours >= theirs
+    if better == "zero":
+        return abs(ours) <= abs(theirs)
+    return abs(ours - nominal) <= abs(theirs - nominal)
+
+
+def comparisons(results, ours="embedded", theirs="openrtm", base="bare_loop"):
+    """{path: {"ours", "theirs", "bare", "ours/theirs", "ours/bare", "as_good"}}."""
+    runtimes = results.get("runtimes", {})
+    nominal = 1e3 / results["settings"]["rate_hz"]
+    out = {}
+    for path, _, _, better in FIGURES:
+        a = get(runtimes.get(ours, {}), path)
+        b = get(runtimes.get(theirs, {}), path)
+        c = get(results.get(base, {}), path) if path in BARE_FIGURES else math.nan
+        out[path] = {"ours": a, "theirs": b, "bare": c, "ours/theirs": ratio(a, b),
+                     "ours/bare": ratio(a, c), "as_good": at_least_as_good(a, b, better, nominal)}
+    return out
+
+
+def targets(results, ours="embedded", theirs="openrtm"):
+    """The issue's targets, each {"target", "value", "limit", "met"} (met None: not measured)."""
+    r = results.get("runtimes", {}).get(ours, {})
+    o = results.get("runtimes", {}).get(theirs, {})
+    bare = results.get("bare_loop", {})
+    period_ms = 1e3 / results["settings"]["rate_hz"]
+
+    def check(name, value, limit, ok):
+        met = ok(value, limit) if math.isfinite(value) and math.isfinite(limit) else None
+        return {"target": name, "value": value, "limit": limit, "met": met}
+
+    below = lambda v, lim: v < lim  # noqa: E731
+    at_most = lambda v, lim: v <= lim  # noqa: E731
+    out = [
+        check("|mean period error| <= 0.1 % (no drift)",
+              abs(get(r, "timing.mean_period_error_pct")), 0.1, at_most),
+        check("overruns (> 1.5 periods) < 0.1 %", get(r, "timing.overrun_pct"), 0.1, below),
+        check("period p99 <= 1.2 x bare loop [ms]", get(r, "timing.period_ms.p99"),
+              1.2 * get(bare, "timing.period_ms.p99"), at_most),
+        check("period p99.9 <= 1.5 x bare loop [ms]", get(r, "timing.period_ms.p99_9"),
+              1.5 * get(bare, "timing.period_ms.p99_9"), at_most),
+        check("onExecute p99 < 10 % of the period [ms]", get(r, "cost.on_execute_ms.p99"),
+              0.1 * period_ms, below),
+        check("ThPos->Th latency p50 < 30 % of the period [ms]", get(r, "latency.thpos_th.p50"),
+              0.3 * period_ms, below),
+        check("CPU < 15 % of one core", get(r, "resources.cpu_pct"), 15.0, below),
+        check("no memory growth beyond noise [KiB over the window]",
+              get(r, "resources.rss_growth_kib"), MEMORY_NOISE_KIB, at_most),
+        check("CPU at least 3 x lower than OpenRTM [x]",
+              ratio(get(o, "resources.cpu_pct"), get(r, "resources.cpu_pct")), 3.0,
+              lambda v, lim: v >= lim),
+    ]
+    compared = comparisons(results, ours, theirs)
+    verdicts = {p: c["as_good"] for p, c in compared.items() if c["as_good"] is not None}
+    worse = sorted(p for p, ok in verdicts.items() if not ok)
+    out.append({"target": "every figure at least as good as OpenRTM",
+                "value": "%d of %d" % (len(verdicts) - len(worse), len(verdicts)),
+                "limit": "all", "met": (not worse) if verdicts else None, "worse": worse})
+    return out
+
+
+def _fmt(value):
+    if isinstance(value, str):
+        return value
+    if value is None or not math.isfinite(value):
+        return "-"
+    if value == 0:
+        return "0"
+    if abs(value) >= 1000:
+        return "%.0f" % value
+    return "%.3g" % value
+
+
+def table(results, ours="embedded", theirs="openrtm"):
+    """The printed table: one row per figure, then the targets."""
+    compared = comparisons(results, ours, theirs)
+    names = {path: (label, unit) for path, label, unit, _ in FIGURES}
+    header = ("figure", "unit", "bare loop", ours, theirs, "ours/theirs", "ours/bare", "")
+    rows = []
+    for path, c in compared.items():
+        label, unit = names[path]
+        mark = {True: "", False: "worse", None: ""}[c["as_good"]]
+        rows.append((label, unit, _fmt(c["bare"]), _fmt(c["ours"]), _fmt(c["theirs"]),
+                     _fmt(c["ours/theirs"]), _fmt(c["ours/bare"]), mark))
+    widths = [max(len(str(row[i])) for row in rows + [header]) for i in range(len(header))]
+    lines = ["  ".join(str(cell).ljust(w) if i < 2 else str(cell).rjust(w)
+                       for i, (cell, w) in enumerate(zip(row, widths))).rstrip()
+             for row in [header] + rows]
+    lines.insert(1, "-" * len(lines[0]))
+    lines.append("")
+    lines.append("targets (%s):" % ours)
+    for t in results.get("targets", []):
+        verdict = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
+        lines.append("  %-55s %10s (limit %s)  %s" % (t["target"], _fmt(t["value"]),
+                                                       _fmt(t["limit"]), verdict))
+        if t.get("worse"):
+            lines.append("      worse than OpenRTM: " + ", ".join(names[p][0] for p in t["worse"]))
+    return "\n".join(lines)
+
+
+def markdown(results, ours="embedded", theirs="openrtm"):
+    """The same table in Markdown, for docs/benchmarks.md."""
+    compared = comparisons(results, ours, theirs)
+    names = {path: (label, unit) for path, label, unit, _ in FIGURES}
+    lines = ["| figure | unit | bare loop | %s | %s | ours/theirs | ours/bare |" % (ours, theirs),
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for path, c in compared.items():
+        label, unit = names[path]
+        worse = " (worse)" if c["as_good"] is False else ""
+        lines.append("| %s | %s | %s | %s | %s | %s%s | %s |" % (
+            label, unit, _fmt(c["bare"]), _fmt(c["ours"]), _fmt(c["theirs"]),
+            _fmt(c["ours/theirs"]), worse, _fmt(c["ours/bare"])))
+    lines += ["", "| target | value | limit | verdict |", "|---|---:|---:|---|"]
+    for t in results.get("targets", []):
+        verdict = {True: "met", False: "**missed**", None: "not measured"}[t["met"]]
+        lines.append("| %s | %s | %s | %s |" % (t["target"], _fmt(t["value"]), _fmt(t["limit"]),
+                                               verdict))
+    return "\n".join(lines) + "\n"
