@@ -1,0 +1,277 @@
+"""rh-demo: the whole system on one machine, the way a user would run it.
+
+Starts a naming service on loopback if none answers at ``--naming``, launches
+RH_HandCtrlWrapper, the simulated RH unit (a 30 mm object between the fingers) and the
+RMRC stand-in as three rtcd processes, wires, configures and activates them from the
+RTSProfile (rtresurrect, rtstart), closes the gripper on the object and opens it again
+with ``rh-gripper``, prints a timeline, writes ``run.csv`` and ``run.png`` (width and
+gripper velocity against time) to ``--out`` and shuts everything down, also on Ctrl-C.
+
+Exit status: 0 when the close ended in a grasp of the object and the open completed;
+1 otherwise; 130 when interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from rh_client import codes
+from rh_client import rtc as rtclib
+from rh_client import system as rhsystem
+
+TAP_RATE = 100.0          # Hz: ThPos and JointGripVel are sampled at this rate for the record
+STATUS_RATE = 50.0        # Hz: the wrapper's status_rate during the demo
+PROGRESS_EVERY = 0.5      # s: timeline lines while the gripper moves
+GRASP_TOLERANCE = 0.001   # m
+
+
+class Recorder:
+    """Samples from the taps, stamped on arrival (monotonic, relative to t0)."""
+
+    def __init__(self, t0):
+        self.t0 = t0
+        self.lock = threading.Lock()
+        self.streams = {"width": [], "velocity": [], "status": []}
+
+    def sink(self, stream, pick):
+        def put(sample):
+            t = time.monotonic() - self.t0
+            with self.lock:
+                self.streams[stream].append((t, pick(sample.data)))
+        return put
+
+    def snapshot(self):
+        with self.lock:
+            return {name: list(rows) for name, rows in self.streams.items()}
+
+
+def tap_system(orb, system, recorder, jointnum=6):
+    """Taps on RHUnitSim0.ThPos (width), RH_HandCtrlWrapper0.JointGripVel (gripper
+    velocity) and RH_HandCtrlWrapper0.GripperStatus; returns them (close them after)."""
+    naming = rtclib.Naming(orb, system.naming)
+    _, wrapper = naming.find_component(rhsystem.WRAPPER)
+    _, unit = naming.find_component(rhsystem.UNIT)
+    periodic = {"dataport.publisher.push_rate": str(TAP_RATE)}
+    return [
+        rtclib.Tap(orb, rtclib.find_port(unit, "ThPos"),
+                   recorder.sink("width", lambda d: d[jointnum] if len(d) > jointnum else None),
+                   name="rh_demo_width", subscription="periodic", extra=periodic),
+        rtclib.Tap(orb, rtclib.find_port(wrapper, "JointGripVel"),
+                   recorder.sink("velocity", lambda d: d[jointnum] if len(d) > jointnum else None),
+                   name="rh_demo_velocity", subscription="periodic", extra=periodic),
+        rtclib.Tap(orb, rtclib.find_port(wrapper, "GripperStatus"),
+                   recorder.sink("status", tuple), name="rh_demo_status", subscription="new"),
+    ]
+
+
+def rh_gripper(naming, *args):
+    """Run the rh-gripper command; (exit status, output)."""
+    exe = rhsystem._bin("rh-gripper")
+    argv = [exe] if os.path.exists(exe) else [sys.executable, "-m", "rh_client.cli"]
+    argv += ["--naming", naming] + list(args)
+    print("$ rh-gripper --naming %s %s" % (naming, " ".join(args)), flush=True)
+    result = subprocess.run(argv, capture_output=True, text=True, timeout=60)
+    output = (result.stdout + result.stderr).rstrip()
+    for line in output.splitlines():
+        print("  " + line)
+    print("  (exit status %d)" % result.returncode, flush=True)
+    return result.returncode, output
+
+
+def timeline(status_rows):
+    """Lines for a reader: every change of mode/condition/reason, progress while moving."""
+    lines = ["   t [s]  mode      condition     width [mm]  reason"]
+    last_key, last_t = None, -1e9
+    for t, values in status_rows:
+        if len(values) < 5:
+            continue
+        mode, cond, width, held, reason = values[:5]
+        key = (mode, cond, reason)
+        moving = mode in (codes.Mode.OPENING, codes.Mode.CLOSING)
+        if key == last_key and not (moving and t - last_t >= PROGRESS_EVERY):
+            continue
+        text = "%8.3f  %-9s %-13s %9s  %s" % (
+            t, codes.mode_name(mode), codes.condition_name(cond),
+            "unknown" if width < 0 else "%.1f" % (width * 1000.0),
+            codes.reason_name(reason) if key != last_key and mode == codes.Mode.STANDBY else "")
+        if held and key != last_key:
+            text += " (holding an object of %.1f mm)" % (held * 1000.0)
+        lines.append(text.rstrip())
+        last_key, last_t = key, t
+    return lines
+
+
+def write_csv(path, streams, step=0.01):
+    """One row every ``step`` s: width and velocity (ThPos / JointGripVel) and the status."""
+    ends = [rows[-1][0] for rows in streams.values() if rows]
+    if not ends:
+        return 0
+    index = {name: 0 for name in streams}
+    current = {name: None for name in streams}
+    count = 0
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        out = csv.writer(f)
+        out.writerow(["t_s", "width_m", "gripper_velocity_m_s", "mode", "condition",
+                      "held_width_m", "reason"])
+        t, end = 0.0, max(ends)
+        while t <= end + 1e-9:
+            for name, rows in streams.items():
+                while index[name] < len(rows) and rows[index[name]][0] <= t:
+                    current[name] = rows[index[name]][1]
+                    index[name] += 1
+            t += step
+            if all(value is None for value in current.values()):
+                continue
+            status = current["status"] or (None,) * 5
+            out.writerow(["%.3f" % (t - step), _num(current["width"]), _num(current["velocity"]),
+                          _code(status[0]), _code(status[1]), _num(status[3]), _code(status[4])])
+            count += 1
+    return count
+
+
+def _num(value):
+    return "" if value is None else "%.6g" % value
+
+
+def _code(value):
+    return "" if value is None else "%d" % value
+
+
+def write_png(path, streams):
+    """Width [mm] and gripper velocity [mm/s] against time, mode changes marked."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+    fig, (top, bottom) = pyplot.subplots(2, 1, sharex=True, figsize=(8, 5.5))
+    for axis, name, label in ((top, "width", "width [mm]"),
+                              (bottom, "velocity", "gripper velocity [mm/s]")):
+        rows = [(t, v) for t, v in streams[name] if v is not None]
+        axis.plot([t for t, _ in rows], [v * 1000.0 for _, v in rows], linewidth=1.2)
+        axis.set_ylabel(label)
+        axis.grid(True, alpha=0.3)
+    last = None
+    for t, values in streams["status"]:
+        if values[:1] != last:
+            last = values[:1]
+            for axis in (top, bottom):
+                axis.axvline(t, color="grey", linewidth=0.6, linestyle=":")
+            top.annotate(codes.mode_name(values[0]), (t, 1.0), xycoords=("data", "axes fraction"),
+                         fontsize=7, rotation=90, va="top", ha="right")
+    bottom.set_xlabel("time [s]")
+    top.set_title("RH_HandCtrlWrapper demo: close on a 30 mm object, then open")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    pyplot.close(fig)
+
+
+def summary(streams, object_width):
+    """(lines, ok): close and open durations and the grasp, from the status stream."""
+    rows = [(t, v) for t, v in streams["status"] if len(v) >= 5]
+    motions, start = [], None
+    for t, (mode, cond, width, held_width, reason) in ((t, v[:5]) for t, v in rows):
+        if mode in (codes.Mode.OPENING, codes.Mode.CLOSING) and start is None:
+            start = (t, mode)
+        elif mode == codes.Mode.STANDBY and start is not None:
+            motions.append((start[1], t - start[0], cond, width, held_width, reason))
+            start = None
+    lines, ok = [], len(motions) == 2
+    for mode, duration, cond, width, held_width, reason in motions:
+        lines.append("%s: %.2f s, ended %s (%s) at %.1f mm%s" % (
+            "close" if mode == codes.Mode.CLOSING else "open", duration,
+            codes.condition_name(cond), codes.reason_name(reason), width * 1000.0,
+            ", holding %.1f mm" % (held_width * 1000.0) if held_width else ""))
+    if ok:
+        close, opened = motions
+        ok = (close[0] == codes.Mode.CLOSING and close[5] == codes.Reason.OBJECT_GRASPED
+              and abs(close[4] - object_width) <= GRASP_TOLERANCE
+              and opened[0] == codes.Mode.OPENING and opened[2] == codes.Condition.OPEN)
+    return lines, ok
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def run(args):
+    os.makedirs(args.out, exist_ok=True)
+    t_start = time.monotonic()
+
+    def say(text):
+        print("[%5.1f s] %s" % (time.monotonic() - t_start, text), flush=True)
+
+    extra = {rhsystem.WRAPPER: {"Manipulator.RH_HandCtrlWrapper.conf.default.status_rate":
+                                "%g" % STATUS_RATE}}
+    group = rhsystem.members(object_width=args.object_width)
+    system = rhsystem.System(workdir=args.out, naming=args.naming, extra_conf=extra,
+                             group=group, say=say)
+    taps = []
+    orb = rtclib.get_orb()
+    try:
+        system.start()
+        recorder = Recorder(time.monotonic())
+        taps = tap_system(orb, system, recorder)
+        say("recording ThPos, JointGripVel and GripperStatus")
+        close_status, _ = rh_gripper(system.naming, "close", "--wait")
+        open_status, _ = rh_gripper(system.naming, "open", "--wait")
+        time.sleep(0.2)   # the last samples of the run (not a synchronisation)
+    finally:
+        for tap in taps:
+            try:
+                tap.close()
+            except rtclib.RTCError:
+                pass
+        say("shutting down")
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            system.stop()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+    streams = recorder.snapshot()
+    print()
+    print("Timeline (GripperStatus):")
+    for line in timeline(streams["status"]):
+        print(line)
+    lines, ok = summary(streams, args.object_width)
+    print()
+    for line in lines:
+        print(line)
+    csv_path = os.path.join(args.out, "run.csv")
+    png_path = os.path.join(args.out, "run.png")
+    rows = write_csv(csv_path, streams)
+    write_png(png_path, streams)
+    print("wrote %s (%d rows) and %s; component logs in %s" % (csv_path, rows, png_path,
+                                                                 args.out))
+    ok = ok and close_status == 0 and open_status == 0
+    print("demo %s in %.1f s" % ("succeeded" if ok else "FAILED", time.monotonic() - t_start))
+    return 0 if ok else 1
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default=os.path.join("out", "demo"),
+                        help="directory for run.csv, run.png and the logs (default %(default)s)")
+    parser.add_argument("--naming", default=rtclib.DEFAULT_NAMING, metavar="HOST:PORT",
+                        help="naming service to use; one is started on a free loopback "
+                             "port if none answers there (default %(default)s)")
+    parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
+                        help="width of the simulated object [m] (default %(default)s)")
+    args = parser.parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        return run(args)
+    except KeyboardInterrupt:
+        print("rh-demo: interrupted; everything it started has been stopped", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        rtclib.shutdown_orb()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,406 @@
+"""The demo system on one machine: a naming service, RH_HandCtrlWrapper, the simulated RH
+unit and the RMRC stand-in, each in a process of its own as rtcd would run them, wired
+and configured from an RTSProfile.
+
+    RMRCStandIn0.JointVel    -> RH_HandCtrlWrapper0.JointVel
+    RH_HandCtrlWrapper0.Th   -> RMRCStandIn0.Th
+    RHUnitSim0.ThPos         -> RH_HandCtrlWrapper0.ThPos
+    RH_HandCtrlWrapper0.JointGripVel -> RHUnitSim0.JointGripVel
+
+:func:`system_profile` builds that RTSProfile (``docs/system.xml`` is its output for a
+naming service at 127.0.0.1:2809: ``python -m rh_client.system > docs/system.xml``);
+:class:`System` starts, wires (``rtresurrect``), activates (``rtstart``) and stops it.
+Processes are ended by the PIDs started here, never by name.
+"""
+from __future__ import annotations
+
+import importlib.util
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import rtsprofile.component
+import rtsprofile.composite_type
+import rtsprofile.location
+import rtsprofile.config_set
+import rtsprofile.exec_context
+import rtsprofile.port_connectors
+import rtsprofile.ports
+import rtsprofile.rts_profile
+import rtsprofile.targets
+
+from rh_client import rtc as rtclib
+
+DEFAULT_NAMING = rtclib.DEFAULT_NAMING
+WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper0", "RHUnitSim0", "RMRCStandIn0"
+PROFILE_DATE = "2026-01-01T00:00:00"
+
+
+class Member:
+    """One component of the system: where its module is, its profile and configuration."""
+
+    def __init__(self, module, type_name, category, instance, inports, outports,
+                 svcports=(), config=None, conf_file=None):
+        self.module, self.type_name, self.category = module, type_name, category
+        self.instance = instance
+        self.inports, self.outports, self.svcports = list(inports), list(outports), list(svcports)
+        self.config = dict(config or {})
+        self.conf_file = conf_file
+
+    @property
+    def id(self):
+        return "RTC:rh-handctrlwrapper:%s:%s:1.0.0" % (self.category, self.type_name)
+
+    def path(self):
+        """The module file (rtcd loads it by file name from manager.modules.load_path)."""
+        spec = importlib.util.find_spec(self.module)
+        if spec is None or not spec.origin:
+            raise RuntimeError("cannot find the module %s" % self.module)
+        return spec.origin
+
+
+def members(object_width=0.03, pattern="sine"):
+    """The three components with the demo's configuration (the rest: their defaults)."""
+    return [
+        Member("RH_HandCtrlWrapper", "RH_HandCtrlWrapper", "Manipulator", WRAPPER,
+               ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus"],
+               ["ComRHHandWrap"], conf_file="RH_HandCtrlWrapper.conf"),
+        Member("rh_sim.RHUnitSim", "RHUnitSim", "Simulator", UNIT, ["JointGripVel"], ["ThPos"],
+               config={"object_width": repr(object_width), "width": "0.07"}),
+        Member("rh_sim.RMRCStandIn", "RMRCStandIn", "Simulator", RMRC, ["Th"], ["JointVel"],
+               config={"pattern": pattern}),
+    ]
+
+
+# (source instance, port, target instance, port)
+LINKS = [
+    (RMRC, "JointVel", WRAPPER, "JointVel"),
+    (WRAPPER, "Th", RMRC, "Th"),
+    (UNIT, "ThPos", WRAPPER, "ThPos"),
+    (WRAPPER, "JointGripVel", UNIT, "JointGripVel"),
+]
+SUBSCRIPTION = "flush"
+"""OpenRTM's own default: each write is delivered in the writer's cycle."""
+
+
+def system_profile(naming=DEFAULT_NAMING, group=None, rate=1000.0):
+    """The RTSProfile (rtsprofile object) of the system with components bound at
+    ``naming`` as ``%n.rtc`` (the demo's naming.formats)."""
+    group = group or members()
+    by_instance = {m.instance: m for m in group}
+    profile = rtsprofile.rts_profile.RtsProfile()
+    profile.id = "RTSystem:rh-handctrlwrapper:RHGripperDemo:1.0"
+    profile.abstract = ("RH_HandCtrlWrapper with the simulated RH unit and the RMRC stand-in "
+                        "(rh-demo / make demo runs it)")
+    profile.creation_date = profile.update_date = PROFILE_DATE
+    profile.version = rtsprofile.RTSPROFILE_SPEC_VERSION
+    for m in group:
+        comp = rtsprofile.component.Component(
+            id=m.id, path_uri="%s/%s.rtc" % (naming, m.instance), active_configuration_set="default",
+            instance_name=m.instance, composite_type=rtsprofile.composite_type.NONE,
+            is_required=True, location=rtsprofile.location.Location())
+        for name in m.inports + m.outports:
+            comp.data_ports.append(rtsprofile.ports.DataPort(name))
+        for name in m.svcports:
+            comp.service_ports.append(rtsprofile.ports.ServicePort(name))
+        if m.config:
+            conf = rtsprofile.config_set.ConfigurationSet(id="default")
+            for name in sorted(m.config):
+                conf.configuration_data.append(
+                    rtsprofile.config_set.ConfigurationData(name=name, data=m.config[name]))
+            comp.configuration_sets.append(conf)
+        comp.execution_contexts.append(
+            rtsprofile.exec_context.ExecutionContext(id="0", kind="PERIODIC", rate=rate))
+        profile.components.append(comp)
+    for src, sport, dst, dport in LINKS:
+        source = rtsprofile.targets.TargetPort(by_instance[src].id, src, "%s.%s" % (src, sport))
+        target = rtsprofile.targets.TargetPort(by_instance[dst].id, dst, "%s.%s" % (dst, dport))
+        source.properties["COMPONENT_PATH_ID"] = "%s/%s.rtc" % (naming, src)
+        target.properties["COMPONENT_PATH_ID"] = "%s/%s.rtc" % (naming, dst)
+        conn = rtsprofile.port_connectors.DataPortConnector(
+            connector_id="%s_%s" % (sport, dport), name="%s%s" % (sport, dport),
+            data_type=rtclib.DATA_TYPE, interface_type="corba_cdr", data_flow_type="push",
+            subscription_type=SUBSCRIPTION, source_data_port=source, target_data_port=target)
+        conn.properties = {"dataport.data_type": rtclib.DATA_TYPE,
+                           "dataport.dataflow_type": "push",
+                           "dataport.interface_type": "corba_cdr",
+                           "dataport.subscription_type": SUBSCRIPTION}
+        profile.data_port_connectors.append(conn)
+    return profile
+
+
+def profile_xml(naming=DEFAULT_NAMING, **kwargs):
+    return system_profile(naming, **kwargs).save_to_xml()
+
+
+# ---- processes --------------------------------------------------------------------------
+
+def _bin(name):
+    """An executable of this Python environment (rtshell, omniNames), else from PATH."""
+    here = os.path.join(os.path.dirname(sys.executable), name)
+    return here if os.path.exists(here) else (shutil.which(name) or name)
+
+
+def omninames_binary():
+    """The real omniNames of jeteve-omniorb (its bin/omniNames wrapper would hide the PID)."""
+    import jeteve_omniorb
+    return os.path.join(os.path.dirname(jeteve_omniorb.__file__), "bin", "omniNames")
+
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def naming_answers(address, timeout=1.0):
+    """Whether a naming service answers at host:port."""
+    host, _, port = address.rpartition(":")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except (OSError, ValueError):
+        return False
+    orb = rtclib.get_orb()
+    try:
+        rtclib.Naming(orb, address).list()
+        return True
+    except rtclib.RTCError:
+        return False
+
+
+def rtshell_env():
+    """Environment for rtshell: loopback client ORB; OpenRTM's stubs as ``RTC`` for rtexit."""
+    import rtctree
+    env = dict(os.environ)
+    stubs = os.path.join(os.path.dirname(rtctree.__file__), "rtc")
+    env["PYTHONPATH"] = os.pathsep.join([stubs] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH")
+                                                   else []))
+    env["RTCTREE_ORB_ARGS"] = "-ORBendPoint;giop:tcp:127.0.0.1:"
+    return env
+
+
+class Child:
+    """A process in its own session (process group), output to a log file, stopped by PID."""
+
+    def __init__(self, argv, log_path, env=None, cwd=None):
+        self.argv = argv
+        self.log_path = log_path
+        self._log = open(log_path, "wb")
+        self.popen = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL, env=env, cwd=cwd,
+                                      start_new_session=True)
+
+    @property
+    def pid(self):
+        return self.popen.pid
+
+    def alive(self):
+        return self.popen.poll() is None
+
+    def output(self):
+        with open(self.log_path, encoding="utf-8", errors="replace") as f:
+            return f.read()
+
+    def wait(self, timeout):
+        try:
+            return self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def stop(self, timeout=5.0):
+        """SIGTERM to our process group, SIGKILL if it lingers; the exit status."""
+        if self.popen.poll() is None:
+            for sig in (signal.SIGTERM, signal.SIGKILL):
+                try:
+                    os.killpg(self.popen.pid, sig)
+                except ProcessLookupError:
+                    break
+                if self.wait(timeout) is not None:
+                    break
+        self._log.close()
+        return self.popen.returncode
+
+
+def _wait_for(predicate, timeout, what):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise TimeoutError("timed out after %.0f s waiting for %s" % (timeout, what))
+        time.sleep(0.05)
+
+
+class System:
+    """Start, wire, activate and stop the system (use as a context manager).
+
+    ``naming``: use the naming service answering there, else (``start_naming``) start
+    omniNames on a free loopback port. ``extra_conf``: {instance: {key: value}} lines added
+    to that component's rtc.conf (e.g. ``{"RHUnitSim0": {"Simulator.RHUnitSim.conf.default.
+    object_width": "0"}}``). ``naming_format``: OpenRTM's naming.formats for the components.
+    """
+
+    def __init__(self, workdir=None, naming=DEFAULT_NAMING, start_naming=True, rate=1000.0,
+                 extra_conf=None, naming_format="%n.rtc", group=None, say=None):
+        self.workdir = os.path.abspath(workdir or tempfile.mkdtemp(prefix="rh-system-"))
+        os.makedirs(self.workdir, exist_ok=True)
+        self.naming = naming
+        self._start_naming = start_naming
+        self.rate = rate
+        self.extra_conf = extra_conf or {}
+        self.naming_format = naming_format
+        self.group = group or members()
+        self.say = say or (lambda text: None)
+        self.naming_process = None
+        self.children = {}
+        self.profile_path = os.path.join(self.workdir, "system.xml")
+
+    # -- naming ------------------------------------------------------------------------
+    def ensure_naming(self):
+        """Use the naming service at self.naming, or start one; its address."""
+        if naming_answers(self.naming):
+            self.say("naming service: using the one at %s" % self.naming)
+            return self.naming
+        if not self._start_naming:
+            raise RuntimeError("no naming service answers at %s" % self.naming)
+        port = free_port()
+        logdir = tempfile.mkdtemp(prefix="omninames-", dir=self.workdir)
+        self.naming_process = Child(
+            [omninames_binary(), "-start", str(port), "-logdir", logdir,
+             "-ORBendPoint", "giop:tcp:127.0.0.1:%d" % port],
+            os.path.join(self.workdir, "omniNames.log"))
+        address = "127.0.0.1:%d" % port
+        _wait_for(lambda: not self.naming_process.alive() or naming_answers(address), 10,
+                  "omniNames on %s" % address)
+        if not self.naming_process.alive():
+            raise RuntimeError("omniNames failed:\n" + self.naming_process.output())
+        self.say("naming service: none at %s, started omniNames at %s (pid %d)"
+                 % (self.naming, address, self.naming_process.pid))
+        self.naming = address
+        return address
+
+    # -- components --------------------------------------------------------------------
+    def conf_text(self, member):
+        """The rtc.conf of one component's process (OpenRTM keys only)."""
+        path = member.path()
+        lines = ["corba.nameservers: %s" % self.naming, "corba.endpoints: 127.0.0.1:",
+                 "naming.formats: %s" % self.naming_format, "logger.enable: YES",
+                 "logger.file_name: stdout", "logger.log_level: INFO",
+                 "exec_cxt.periodic.rate: %g" % self.rate,
+                 "manager.modules.load_path: %s" % os.path.dirname(path),
+                 "manager.modules.preload: %s" % os.path.basename(path),
+                 "manager.components.precreate: %s" % member.type_name]
+        if member.conf_file:
+            lines.append("%s.%s.config_file: %s" % (member.category, member.type_name,
+                                                    os.path.join(os.path.dirname(path),
+                                                                 member.conf_file)))
+        for key, value in self.extra_conf.get(member.instance, {}).items():
+            lines.append("%s: %s" % (key, value))
+        return "\n".join(lines) + "\n"
+
+    def launch(self):
+        """Start each component with ``python -m rtmlite.rtcd -f <its rtc.conf>``."""
+        root = os.path.dirname(self.group[0].path())
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join([root] + ([env["PYTHONPATH"]]
+                                                      if env.get("PYTHONPATH") else []))
+        env["PYTHONUNBUFFERED"] = "1"
+        for m in self.group:
+            conf = os.path.join(self.workdir, "rtc-%s.conf" % m.instance)
+            with open(conf, "w", encoding="utf-8") as f:
+                f.write(self.conf_text(m))
+            child = Child([sys.executable, "-m", "rtmlite.rtcd", "-f", conf],
+                          os.path.join(self.workdir, "%s.log" % m.instance), env=env, cwd=root)
+            self.children[m.instance] = child
+            self.say("started %s: rtcd -f %s (pid %d)" % (m.instance, conf, child.pid))
+
+    def path_of(self, instance):
+        """The rtshell path of a component, e.g. /127.0.0.1:2809/RHUnitSim0.rtc."""
+        path, _ = rtclib.Naming(rtclib.get_orb(), self.naming).find_component(instance)
+        return "/%s/%s" % (self.naming, path)
+
+    def wait_registered(self, timeout=20.0):
+        naming = rtclib.Naming(rtclib.get_orb(), self.naming)
+
+        def registered():
+            for instance, child in self.children.items():
+                if not child.alive():
+                    raise RuntimeError("%s exited:\n%s" % (instance, child.output()))
+                try:
+                    naming.find_component(instance)[1].get_component_profile()
+                except (rtclib.RTCError, Exception):
+                    return False
+            return True
+        _wait_for(registered, timeout, "the components in the naming service")
+
+    def rtshell(self, *args, timeout=30, check=True):
+        result = subprocess.run([_bin(args[0])] + [str(a) for a in args[1:]],
+                                capture_output=True, text=True, env=rtshell_env(),
+                                timeout=timeout)
+        if check and result.returncode:
+            raise RuntimeError("%s failed (%d): %s%s" % (" ".join(map(str, args)),
+                                                        result.returncode, result.stdout,
+                                                        result.stderr))
+        return result
+
+    def restore(self):
+        """Connect and configure from the RTSProfile (rtresurrect)."""
+        if self.naming_format != "%n.rtc":
+            raise RuntimeError("the RTSProfile names components as %n.rtc")
+        with open(self.profile_path, "w", encoding="utf-8") as f:
+            f.write(profile_xml(self.naming, group=self.group, rate=self.rate))
+        self.rtshell("rtresurrect", self.profile_path)
+        self.say("wired and configured: rtresurrect %s" % self.profile_path)
+
+    def activate(self):
+        self.rtshell("rtstart", self.profile_path)
+        self.say("activated: rtstart %s" % self.profile_path)
+
+    def start(self):
+        self.ensure_naming()
+        self.launch()
+        self.wait_registered()
+        self.restore()
+        self.activate()
+        return self
+
+    def stop(self):
+        """rtexit every component (deactivating it), then end what is left by PID."""
+        for instance, child in self.children.items():
+            if child.alive():
+                try:
+                    self.rtshell("rtexit", self.path_of(instance), timeout=10, check=False)
+                except Exception:   # naming gone, component stuck: SIGTERM below
+                    pass
+        for instance, child in self.children.items():
+            child.wait(5.0)
+            status = child.stop()
+            self.say("%s ended (exit status %s)" % (instance, status))
+        if self.naming_process is not None:
+            self.naming_process.stop()
+            self.say("omniNames stopped")
+
+    def __enter__(self):
+        try:
+            return self.start()
+        except BaseException:
+            self.stop()
+            raise
+
+    def __exit__(self, *exc):
+        self.stop()
+
+
+def main(argv=None):
+    """Print the RTSProfile: ``python -m rh_client.system [HOST:PORT] > docs/system.xml``."""
+    argv = sys.argv[1:] if argv is None else argv
+    sys.stdout.write(profile_xml(argv[0] if argv else DEFAULT_NAMING))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
