@@ -11,10 +11,12 @@ so a test reads what ran from the process output:
 - service port ``svc`` provides ``com_tool_ctrl`` (interface instance ``probe_svc``): each call
   prints ``served <op>`` and returns the number of calls served so far;
 - service port ``req`` requires it: once per activation, when connected, onExecute calls
-  ``get_mode()`` and prints ``called get_mode -> <result>``.
+  ``get_mode()`` and prints ``called get_mode -> <result>`` (a failed call is retried each tick).
 Run directly (``python Probe.py -f rtc.conf``) or preload it in an rtcd.
 """
 import sys
+
+from omniORB import CORBA
 
 from rh_idl import _GlobalIDL, _GlobalIDL__POA
 from rtmlite.runtime import OpenRTM_aist, RTC
@@ -151,8 +153,13 @@ class Probe(OpenRTM_aist.DataFlowComponentBase):
         if self._fail[0]:
             return RTC.RTC_ERROR
         if not self._called and self._required._ptr() is not None:
-            self._called = True
-            self._note("called get_mode -> %s" % self._required._ptr().get_mode())
+            try:
+                self._note("called get_mode -> %s" % self._required._ptr().get_mode())
+                self._called = True
+            except CORBA.SystemException as err:     # the provider's RTC is not ACTIVE yet
+                if self._called is False:
+                    self._note("call failed (%s), retrying" % type(err).__name__)
+                    self._called = None
         if self._inIn.isNew():
             data = self._inIn.read()
             self._note("received %s" % list(data.data))
