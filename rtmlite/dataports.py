@@ -271,10 +271,8 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
         return len(self._buffer)
 
     def take(self):
-        try:
-            return self._buffer.popleft()
-        except IndexError:
-            return None
+        buffer = self._buffer   # one reader: non-empty here stays non-empty until popleft
+        return buffer.popleft() if buffer else None
 
     def close(self):
         orb.deactivate(self)

@@ -221,9 +221,9 @@ class PortBase(RTC__POA.PortService):
         for port in ports:
             try:
                 return self._notify_disconnect_on(port, connector_id)
-            except Exception as err:
-                _log.warning("port %s: notify_disconnect(%s) on a peer failed: %s",
-                             self._profile_name, connector_id, err)
+            except Exception as err:  # expected for a dead peer, whose loss is logged elsewhere
+                _log.info("port %s: notify_disconnect(%s) on a peer failed: %s",
+                          self._profile_name, connector_id, err)
         return RTC.RTC_ERROR
 
     def _drop_dead_connectors(self):
@@ -296,6 +296,10 @@ class PortBase(RTC__POA.PortService):
             known = cp.connector_id in self._profiles
         if known:
             return RTC.PRECONDITION_NOT_MET, cp
+        if self._own_index(cp.ports) < 0:
+            _log.error("port %s: not in the port list of connector %s", self._profile_name,
+                       cp.connector_id)
+            return RTC.BAD_PARAMETER, cp
         code = self._check_connect(cp)
         if code != RTC.RTC_OK:
             return code, cp
@@ -320,9 +324,7 @@ class PortBase(RTC__POA.PortService):
 
     def _connect_next(self, cp):
         index = self._own_index(cp.ports)
-        if index < 0:
-            _log.error("port %s: not in the port list of connector %s", self._profile_name,
-                       cp.connector_id)
+        if index < 0:   # a peer returned a profile without us
             return RTC.BAD_PARAMETER, cp
         if index + 1 >= len(cp.ports):
             return RTC.RTC_OK, cp
