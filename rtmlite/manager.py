@@ -424,7 +424,11 @@ class Manager:
             log.warning("%s", message)
         args = orb_args(self._config)
         log.debug("ORB arguments: %s", args)
-        self._orb = _orb.init(args)
+        try:
+            self._orb = _orb.init(args)
+        except Exception:
+            self._remove_log_handlers()
+            raise
         self._update_interval = (float(self._config.getProperty("naming.update.interval"))
                                  if to_bool(self._config.getProperty("naming.update.enable")) else None)
         nameservers = (split_list(self._config.getProperty("corba.nameservers"), unique=True)
@@ -736,6 +740,13 @@ class Manager:
         except Exception:
             log.exception("the delete function of %s raised", record.factory.impl_id)
 
+    def _remove_log_handlers(self):
+        root = logging.getLogger()
+        for handler in self._log_handlers:
+            root.removeHandler(handler)
+            handler.close()
+        root.setLevel(self._root_level)
+
     def _on_signal(self, signum, frame):
         if self._terminate.is_set():
             os._exit(128 + signum)        # a second signal: the user insists
@@ -792,11 +803,7 @@ class Manager:
             for signum, handler in self._previous_handlers.items():
                 signal.signal(signum, handler)
         log.info("manager shut down")
-        root = logging.getLogger()
-        for handler in self._log_handlers:
-            root.removeHandler(handler)
-            handler.close()
-        root.setLevel(self._root_level)
+        self._remove_log_handlers()
         with Manager._instance_lock:
             if Manager._instance is self:
                 Manager._instance = None

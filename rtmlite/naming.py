@@ -167,7 +167,10 @@ class NamingManager:
             if self._bound.pop(path, None) is None:
                 return
             for server in self._servers:
-                self._try(server, server.unbind, path)
+                try:
+                    server.unbind(path)
+                except NamingError as err:      # nothing to retry: the name is forgotten
+                    log.warning("%s; the entry may be left behind there", err)
 
     def unbind_all(self):
         with self._lock:

@@ -317,6 +317,7 @@ def test_bad_rtc_conf_gives_a_clear_message(tmp_path, processes):
     proc = processes.start([sys.executable, "-m", "rtmlite.rtcd", "-f", str(conf)])
     assert proc.popen.wait(20) == 2
     assert "rtmlite-rtcd: %s: exec_cxt.periodic.rate: 'fast' is not a positive number" % conf in proc.output()
-    missing = processes.start([sys.executable, "-m", "rtmlite.rtcd", "-f", str(tmp_path / "nope.conf")])
+    missing = processes.start([os.path.join(rtsupport.BIN, "rtmlite-rtcd"),     # the console script
+                               "-f", str(tmp_path / "nope.conf")])
     assert missing.popen.wait(20) == 2
     assert "configuration file %s not found" % (tmp_path / "nope.conf") in missing.output()
