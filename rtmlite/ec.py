@@ -8,6 +8,12 @@ before the deadline with 1 ns timer slack (Linux), then spins the last few µs.
 When a tick ends after the next deadline that is an *overrun*: the next tick starts at
 once (one catch-up tick at most); slots that were missed completely are skipped (counted
 in ``skipped``), keeping the phase grid instead of firing a burst of catch-up ticks.
+
+The GIL: a thread waking up waits for the GIL up to ``sys.getswitchinterval()`` (5 ms by
+default) when another Python thread is busy — five periods at 1 kHz. ``start()`` and
+``set_rate()`` therefore lower the process's switch interval to a tenth of the period
+(never below 50 µs, never raising it). Measured with a busy Python thread beside a 1 kHz
+EC: 5 ms → 2/3 of the slots lost; 100 µs → mean lateness ~120 µs, p99 period ~1.03 ms.
 ``stats()`` and the EC profile properties (``stats.*``) show ticks, overruns, skipped
 slots, worst lateness and the longest tick.
 
@@ -30,6 +36,7 @@ import ctypes
 import functools
 import logging
 import math
+import sys
 import threading
 import time
 
@@ -41,7 +48,8 @@ from rtmlite import orb
 _log = logging.getLogger(__name__)
 
 ECOTHER_OFFSET = 1000
-_SPIN = 30e-6          # the last part of a sleep is spent spinning on the clock
+_SPIN = 20e-6          # the last part of a sleep is spent spinning on the clock (~ the usual oversleep)
+_MIN_SWITCH = 50e-6    # lowest GIL switch interval an EC asks for
 _SLEEP_CHUNK = 0.05    # long sleeps are cut so stop() and set_rate() are noticed quickly
 _ACTIVATE, _DEACTIVATE, _RESET = "activate", "deactivate", "reset"
 _CALLBACKS = ("on_activated", "on_deactivated", "on_aborting", "on_error", "on_reset", "on_execute",
@@ -227,11 +235,18 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
         self._thread_ident = None
         self._reset_stats()
 
+    def _tune_switch_interval(self):
+        wanted = max(_MIN_SWITCH, self._period / 10)
+        if sys.getswitchinterval() > wanted:
+            sys.setswitchinterval(wanted)
+            _log.info("%s: GIL switch interval lowered to %.0f us for %g Hz", self._name, wanted * 1e6, self._rate)
+
     def _reset_stats(self):
         self._ticks = 0
         self._overruns = 0
         self._skipped = 0
         self._max_late = 0.0
+        self._sum_late = 0.0
         self._max_busy = 0.0
 
     # ---- rtmlite API -----------------------------------------------------------------
@@ -254,7 +269,9 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
 
     def stats(self):
         """Timing counters since the EC was started: a fresh dict (not for the tick path)."""
-        return {"ticks": self._ticks, "overruns": self._overruns, "skipped": self._skipped,
+        ticks = self._ticks
+        return {"ticks": ticks, "overruns": self._overruns, "skipped": self._skipped,
+                "mean_lateness_us": self._sum_late / ticks * 1e6 if ticks else 0.0,
                 "max_lateness_us": self._max_late * 1e6, "max_tick_us": self._max_busy * 1e6,
                 "rate": self._rate}
 
@@ -287,6 +304,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
         while self._running:
             start = monotonic()
             late = start - deadline
+            self._sum_late += late
             if late > self._max_late:
                 self._max_late = late
             tick = self._ticks
@@ -318,8 +336,9 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
                     self._skipped += missed
                     deadline += missed * period
                 _throttle.log(logging.WARNING, (self._name, "overrun"),
-                              "%s: tick took %.0f us, longer than the period (%.0f us): overrun",
-                              self._name, (end - start) * 1e6, period * 1e6)
+                              "%s: overrun: a tick ended after the next deadline (it started %.0f us late "
+                              "and took %.0f us; period %.0f us)", self._name, late * 1e6,
+                              (end - start) * 1e6, period * 1e6)
                 continue
             deadline = self._sleep_until(deadline, start)
 
@@ -396,6 +415,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
             for m in self._members:
                 m.on_startup(m.handle)
             self._reset_stats()
+            self._tune_switch_interval()
             self._running = True
             self._interrupt = False
             self._thread = threading.Thread(target=self._run, name="rtmlite-%s" % self._name, daemon=True)
@@ -426,6 +446,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
         self._rate = float(rate)
         self._period = 1.0 / self._rate
         self._interrupt = True
+        self._tune_switch_interval()
         ret = OK
         for m in self._members:
             result = m.on_rate_changed(m.handle)

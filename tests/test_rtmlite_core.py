@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, strategies as st
 from omniORB import CORBA
 
-from rtctree.rtc import RTC, SDOPackage
+from rtctree.rtc import RTC, RTC__POA, SDOPackage
 from rtmlite import orb
 from rtmlite.config import ConfigAdmin, string_to
 from rtmlite.properties import Properties
@@ -648,3 +648,183 @@ def test_bool_words(word):
 
 def test_nan_and_inf_are_floats():
     assert math.isinf(string_to(1.0, "inf")) and math.isnan(string_to(1.0, "nan"))
+
+
+# --- ports (the real rtmlite ports) -------------------------------------------------------------
+
+class EchoRate(RTC__POA.ExecutionContext):
+    """A provided service: any IDL interface will do; ExecutionContext has a simple getter."""
+
+    def get_rate(self):
+        return 42.0
+
+
+class PortedRecorder(Recorder):
+    """InPort 'in', OutPort 'out', provider CorbaPort 'svc', consumer CorbaPort 'req'; the
+    ports record when the component (de)activates their interfaces."""
+
+    def onInitialize(self):
+        from rtmlite.corbaport import CorbaConsumer, CorbaPort
+        from rtmlite.dataports import InPort, OutPort
+        self.port_calls = []
+        self.consumer = CorbaConsumer(interfaceType=RTC.ExecutionContext)
+        ports = (self._recording(InPort)("in", RTC.TimedDoubleSeq(RTC.Time(0, 0), [])),
+                 self._recording(OutPort)("out", RTC.TimedDoubleSeq(RTC.Time(0, 0), [])),
+                 self._recording(CorbaPort)("svc"), self._recording(CorbaPort)("req"))
+        assert ports[2].registerProvider("rate0", "ExecutionContext", EchoRate())
+        assert ports[3].registerConsumer("rate0", "ExecutionContext", self.consumer)
+        self.added = [self.addInPort("in", ports[0]), self.addOutPort("out", ports[1]),
+                      self.addPort(ports[2]), self.addPort(ports[3])]
+        from rtmlite.dataports import OutPort as Out
+        self.clash = self.addOutPort("in", Out("in", RTC.TimedDoubleSeq(RTC.Time(0, 0), [])))
+        return super().onInitialize()
+
+    def _recording(self, cls):
+        owner = self
+
+        class Recording(cls):
+            def activateInterfaces(self):
+                owner.calls.append(("activateInterfaces", self.getName(), threading.current_thread().name))
+                return super().activateInterfaces()
+
+            def deactivateInterfaces(self):
+                owner.calls.append(("deactivateInterfaces", self.getName(), threading.current_thread().name))
+                return super().deactivateInterfaces()
+        return Recording
+
+
+def test_ports_are_owned_and_a_name_clash_is_refused(make, caplog):
+    comp, ref = make(cls=PortedRecorder, name="Ported0")
+    assert comp.added == [True] * 4 and comp.clash is False
+    assert "Ported0: cannot add port 'in'" in caplog.text
+    ports = ref.get_ports()
+    names = [p.get_port_profile().name for p in ports]
+    assert names == ["Ported0.in", "Ported0.out", "Ported0.svc", "Ported0.req"]
+    assert all(p.get_port_profile().owner._is_equivalent(ref) for p in ports)
+    types = [nv_dict(p.get_port_profile().properties)["port.port_type"] for p in ports]
+    assert types == ["DataInPort", "DataOutPort", "CorbaPort", "CorbaPort"]
+    assert [pp.name for pp in ref.get_component_profile().port_profiles] == names
+
+
+def test_port_interfaces_follow_the_active_state(make):
+    comp, ref = make(cls=PortedRecorder, name="Ported0")
+    ec = ec_of(ref)
+    assert ec.activate_component(ref) == RTC.RTC_OK
+    names = comp.names()
+    first = names.index("onActivated")
+    assert names[first + 1:first + 5] == ["activateInterfaces"] * 4     # after the user code
+    assert ec.deactivate_component(ref) == RTC.RTC_OK
+    assert comp.names()[-5:] == ["deactivateInterfaces"] * 4 + ["onDeactivated"]   # before it
+    assert {c[2] for c in comp.calls if "Interfaces" in c[0]} == {"rtmlite-Ported0.ec0"}
+
+
+def test_a_provider_is_reachable_only_while_active(make):
+    prov, prov_ref = make(cls=PortedRecorder, name="Prov0")
+    cons, cons_ref = make(cls=PortedRecorder, name="Cons0")
+    svc, req = prov_ref.get_ports()[2], cons_ref.get_ports()[3]
+    profile = RTC.ConnectorProfile("svcreq", "", [svc, req],
+                                   [SDOPackage.NameValue("port.port_type", string_any("CorbaPort"))])
+    ret, profile = svc.connect(profile)
+    assert ret == RTC.RTC_OK
+    remote = cons.consumer._ptr()
+    with pytest.raises(CORBA.OBJECT_NOT_EXIST):
+        remote.get_rate()
+    assert ec_of(prov_ref).activate_component(prov_ref) == RTC.RTC_OK
+    assert remote.get_rate() == 42.0
+    assert ec_of(prov_ref).deactivate_component(prov_ref) == RTC.RTC_OK
+    with pytest.raises(CORBA.OBJECT_NOT_EXIST):
+        remote.get_rate()
+    ec_of(prov_ref).activate_component(prov_ref)
+    assert prov_ref.exit() == RTC.RTC_OK         # exit finalises the ports: connections dropped
+    assert req.get_connector_profiles() == []
+    with pytest.raises(CORBA.OBJECT_NOT_EXIST):
+        svc.get_port_profile()
+
+
+# --- another process, driven by rtshell (a client nobody here wrote) ----------------------------
+
+CHILD = r'''
+import sys, threading
+import CosNaming
+from rtctree.rtc import RTC
+from rtmlite import orb
+from rtmlite.properties import Properties
+from rtmlite.rtobject import DataFlowComponentBase
+
+orb.init(["-ORBendPoint", "giop:tcp:127.0.0.1:",
+          "-ORBInitRef", "NameService=corbaloc:iiop:%s/NameService" % sys.argv[1]])
+
+
+class Probe(DataFlowComponentBase):
+    def __init__(self, manager):
+        DataFlowComponentBase.__init__(self, manager)
+        self.gain = [1.5]
+        self.seen = None
+
+    def onInitialize(self):
+        self.bindParameter("gain", self.gain, "1.5")
+        return RTC.RTC_OK
+
+    def onExecute(self, ec_id):
+        if self.gain[0] != self.seen:
+            self.seen = self.gain[0]
+            print("gain", self.seen, flush=True)
+        return RTC.RTC_OK
+
+    def onConfigurationValue(self, name, value_str):
+        return "gain must be positive" if name == "gain" and float(value_str) <= 0 else None
+
+
+class Manager:
+    done = threading.Event()
+
+    def notifyFinalized(self, comp):
+        print("finalized", comp.getInstanceName(), flush=True)
+        self.done.set()
+
+
+manager = Manager()
+comp = Probe(manager)
+props = Properties()
+for key, value in (("type_name", "Probe"), ("conf.default.gain", "1.5"), ("conf.fast.gain", "8"),
+                   ("exec_cxt.periodic.rate", "100")):
+    props.setProperty(key, value)
+comp.setProperties(props)
+comp.setInstanceName("CoreProbe0")
+assert comp.initialize() == RTC.RTC_OK
+ns = orb.orb().resolve_initial_references("NameService")._narrow(CosNaming.NamingContext)
+name = [CosNaming.NameComponent("CoreProbe0", "rtc")]
+ns.rebind(name, comp.getObjRef())
+print("READY", flush=True)
+manager.done.wait()
+ns.unbind(name)
+orb.shutdown()
+'''
+
+
+def test_rtshell_against_a_component_in_another_process(naming_service, processes):
+    import sys
+    from rtsupport import rtshell
+    child = processes.start([sys.executable, "-c", CHILD, naming_service.address], name="coreprobe")
+    wait_until(lambda: "READY" in child.output() or not child.alive(), 20, what="child ready")
+    assert child.alive(), child.output()
+    path = "/%s/CoreProbe0.rtc" % naming_service.address
+    assert rtshell("rtconf", path, "get", "gain").stdout.strip() == "1.5"
+    refused = rtshell("rtconf", path, "set", "gain", "abc", check=False)
+    assert refused.returncode == 1 and "gain='abc' refused: not a number" in refused.stderr
+    refused = rtshell("rtconf", path, "set", "gain", "0", check=False)
+    assert refused.returncode == 1 and "gain must be positive" in refused.stderr
+    assert rtshell("rtconf", path, "get", "gain").stdout.strip() == "1.5"
+    rtshell("rtconf", path, "set", "gain", "3.5")
+    rtshell("rtact", path)
+    assert "Active" in rtshell("rtls", "-l", path).stdout
+    wait_until(lambda: "gain 3.5" in child.output(), what="the new gain in onExecute")
+    rtshell("rtconf", "-s", "fast", path, "act")
+    wait_until(lambda: "gain 8.0" in child.output(), what="set 'fast' applied")
+    cat = rtshell("rtcat", "-ll", path).stdout
+    assert "Kind   Periodic" in cat and "Rate   100.0" in cat and "stats.ticks" in cat
+    rtshell("rtdeact", path)
+    assert "Inactive" in rtshell("rtls", "-l", path).stdout
+    rtshell("rtexit", path)
+    wait_until(lambda: not child.alive(), 20, what="child exits after rtexit")
+    assert child.popen.returncode == 0 and "finalized CoreProbe0" in child.output(), child.output()
