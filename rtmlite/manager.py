@@ -195,14 +195,16 @@ def load_config(argv):
     config.setProperty("manager.pid", str(os.getpid()))
     config.mergeProperties(overrides)
     config.setProperty("config_file", path)
-    validate_config(config, path or "defaults")
+    validate_config(config, path or "defaults", overrides)
     return config
 
 
-def validate_config(config, source):
-    """Reject values this runtime would otherwise misread; ConfigError names key and file."""
+def validate_config(config, source, overrides=None):
+    """Reject values this runtime would otherwise misread; ConfigError names key, value and
+    where it came from (the rtc.conf file, or -o)."""
     def fail(key, why):
-        raise ConfigError("%s: %s: %r %s" % (source, key, config.getProperty(key), why))
+        origin = "-o option" if overrides is not None and overrides.getProperty(key) else source
+        raise ConfigError("%s: %s: %r %s" % (origin, key, config.getProperty(key), why))
 
     for key in BOOL_KEYS:
         try:
@@ -465,7 +467,7 @@ class Manager:
         """Load manager.modules.preload, run the init proc, create manager.components.precreate,
         activate manager.components.preactivation. Failures are logged (as OpenRTM does)."""
         for module in split_list(self._config.getProperty("manager.modules.preload")):
-            self.load(module)
+            self._load(module, None, direct=True)
         if self._init_proc is not None:
             self._init_proc(self)
         for comp_args in split_list(self._config.getProperty("manager.components.precreate")):
@@ -478,6 +480,11 @@ class Manager:
     def load(self, module, initfunc=None):
         """Import a component module (``X.py`` found in manager.modules.load_path, or a module
         name) and call ``initfunc`` (default ``XInit``) with the manager; an RTC return code."""
+        return self._load(module, initfunc, direct=False)
+
+    def _load(self, module, initfunc, direct):
+        """load(); direct=True (preload) falls back, as OpenRTM's activateManager does, to
+        registering class ``X`` with the spec list ``x_spec`` when ``XInit`` is missing."""
         stem = os.path.basename(module).split(".")[0]
         initfunc = initfunc or stem + "Init"
         try:
@@ -493,10 +500,15 @@ class Manager:
             else:
                 mod = importlib.import_module(module)
             init = getattr(mod, initfunc, None)
-            if init is None:
+            spec, cls = getattr(mod, stem.lower() + "_spec", None), getattr(mod, stem, None)
+            if init is not None:
+                init(self)
+            elif direct and spec and cls:
+                self.registerFactory(Properties(defaults_str=spec), cls, lambda comp: None)
+                initfunc = "registerFactory(%s_spec, %s)" % (stem.lower(), stem)
+            else:
                 log.error("module %s has no %s(manager) function", module, initfunc)
                 return RTC.BAD_PARAMETER
-            init(self)
         except ManagerError as err:
             log.error("%s", err)
             return RTC.RTC_ERROR

@@ -93,6 +93,12 @@ def test_bad_rtc_conf_names_file_key_and_value(tmp_path, line, message):
     assert conf in str(info.value) and message in str(info.value)
 
 
+def test_bad_option_value_names_the_option(tmp_path):
+    conf = write_conf(tmp_path, "naming.enable: YES\n")
+    with pytest.raises(ConfigError, match=r"^-o option: naming.enable: 'sure' is not YES or NO"):
+        mgr_mod.load_config(["prog", "-f", conf, "-o", "naming.enable:sure"])
+
+
 def test_unreadable_rtc_conf(tmp_path):
     path = tmp_path / "rtc.conf"
     path.write_bytes(b"\xff\xfe\xfa")
@@ -386,16 +392,21 @@ def test_modules_preload_and_precreate(tmp_path, manager_factory):
         "    spec = list(t.SPEC)\n"
         "    spec[1] = spec[3] = 'FakeMod'\n"
         "    manager.registerFactory(Properties(defaults_str=spec), t.FakeComponent, None)\n")
-    manager = manager_factory("manager.modules.load_path: %s\nmanager.modules.preload: FakeMod.py\n"
-                              "manager.components.precreate: FakeMod, Fake?instance_name=Pre\n"
+    (tmp_path / "mods" / "Plain.py").write_text(        # no PlainInit: OpenRTM's direct load
+        "import test_rtmlite_manager as t\n"
+        "plain_spec = ['implementation_id', 'Plain', 'type_name', 'Plain', 'category', 'cat', '']\n"
+        "Plain = t.FakeComponent\n")
+    manager = manager_factory("manager.modules.load_path: %s\nmanager.modules.preload: FakeMod.py, Plain\n"
+                              "manager.components.precreate: FakeMod, Fake?instance_name=Pre, Plain\n"
                               % (tmp_path / "mods"))
     ran = []
     manager.setModuleInitProc(lambda m: ran.append(sorted(p.getProperty("type_name")
                                                            for p in m.getFactoryProfiles())))
     assert manager.activateManager()
-    assert ran == [["Fake", "FakeMod"]]                   # the init proc runs after preload
-    assert sorted(c.name for c in manager.getComponents()) == ["FakeMod0", "Pre"]
+    assert ran == [["Fake", "FakeMod", "Plain"]]          # the init proc runs after preload
+    assert sorted(c.name for c in manager.getComponents()) == ["FakeMod0", "Plain0", "Pre"]
     assert manager.load("Missing.py") == RTC.RTC_ERROR
+    assert manager.load("Plain.py") == RTC.BAD_PARAMETER   # an explicit load needs PlainInit
 
 
 def test_unsupported_manager_method_fails_loudly(manager_factory):
