@@ -3,19 +3,19 @@ components at a fixed rate (protocol doc §2, §8).
 
 Scheduling keeps **absolute deadlines** on ``time.monotonic()``: deadline k+1 = deadline k +
 period, so sleeping late or a slow tick never shifts the phase (OpenRTM-Python instead
-sleeps "the rest of the period" after each tick and drifts). The thread sleeps until just
-before the deadline with 1 ns timer slack (Linux), then spins the last few µs.
-When a tick ends after the next deadline that is an *overrun*: the next tick starts at
-once (one catch-up tick at most); slots that were missed completely are skipped (counted
-in ``skipped``), keeping the phase grid instead of firing a burst of catch-up ticks.
+sleeps "the rest of the period" after each tick, so every oversleep adds up). The thread
+sleeps until just before the deadline with 1 ns timer slack (Linux), then spins the last
+~20 µs. When a tick ends after the next deadline that is an *overrun*: the next tick
+starts at once (one catch-up tick at most); slots that were missed completely are skipped
+(counted in ``skipped``), keeping the phase grid instead of firing a burst of catch-up
+ticks. ``stats()`` and the EC profile properties (``stats.*``) show ticks, overruns,
+skipped slots, mean/worst lateness and the longest tick.
 
 The GIL: a thread waking up waits for the GIL up to ``sys.getswitchinterval()`` (5 ms by
 default) when another Python thread is busy — five periods at 1 kHz. ``start()`` and
 ``set_rate()`` therefore lower the process's switch interval to a tenth of the period
 (never below 50 µs, never raising it). Measured with a busy Python thread beside a 1 kHz
 EC: 5 ms → 2/3 of the slots lost; 100 µs → mean lateness ~120 µs, p99 period ~1.03 ms.
-``stats()`` and the EC profile properties (``stats.*``) show ticks, overruns, skipped
-slots, worst lateness and the longest tick.
 
 State changes requested from ORB threads (activate/deactivate/reset) are applied at the
 start of the next tick, as OpenRTM does; the caller then waits (at most
@@ -297,6 +297,9 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
             self._loop()
         finally:
             self._thread_ident = None
+            if self._running:       # only a BaseException (SystemExit in a callback …) gets here
+                self._running = False
+                _log.error("%s: the execution context thread ended unexpectedly; EC stopped", self._name)
 
     def _loop(self):
         monotonic = time.monotonic

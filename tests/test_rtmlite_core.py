@@ -396,6 +396,32 @@ def test_overrun_is_counted_and_skips_missed_slots_without_a_burst(make):
     assert int(props["stats.overruns"]) >= 1
 
 
+def test_1khz_median_period_and_switch_interval(make):
+    import sys
+    comp, ref = make(rate=1000)
+    assert sys.getswitchinterval() <= 1e-4        # lowered so a busy thread cannot hold the GIL 5 ms
+    starts = []
+    comp.results["onExecute"] = lambda ec_id: starts.append(time.monotonic()) or RTC.RTC_OK
+    assert ec_of(ref).activate_component(ref) == RTC.RTC_OK
+    wait_until(lambda: len(starts) >= 1001, what="1000 ticks")
+    gaps = sorted(b - a for a, b in zip(starts[:1000], starts[1:1001]))
+    assert abs(gaps[500] - 0.001) < 50e-6, gaps[500]
+    stats = comp.getExecutionContextStats()
+    assert stats["max_tick_us"] > 0 and stats["mean_lateness_us"] >= 0
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")   # SystemExit, on purpose
+def test_system_exit_in_a_callback_stops_the_ec_with_a_message(make, caplog):
+    comp, ref = make()
+    ec = ec_of(ref)
+    comp.results["onExecute"] = SystemExit(3)
+    ec.activate_component(ref)
+    wait_until(lambda: not ec.is_running(), what="EC stopped")
+    assert "ended unexpectedly" in caplog.text
+    comp.results["onExecute"] = RTC.RTC_OK
+    assert ec.start() == RTC.RTC_OK and ec.get_component_state(ref) == RTC.ACTIVE_STATE
+
+
 # --- joining a foreign EC ---------------------------------------------------------------------
 
 def test_add_and_remove_component(make):
