@@ -21,6 +21,11 @@ Deliberate differences from OpenRTM (everything else follows ``ConfigAdmin.py`` 
   case); OpenRTM-Python would run ``int()`` on them.
 * A list is updated in place (``var[0][:] = items``) only after every item converted,
   so a partly bad list never leaves half-converted items behind.
+
+Kept from OpenRTM although surprising: any set edit marks the configuration "not active"
+until ``activate_configuration_set`` (``get_active_configuration_set`` raises NotAvailable
+meanwhile, so ``rtconf -s other X set p v`` leaves no active set shown); an empty value
+never converts; a bound parameter missing from the active set keeps its value.
 """
 import copy
 import logging

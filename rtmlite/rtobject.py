@@ -12,6 +12,16 @@ component goes to ERROR where OpenRTM would.
 rtmlite-only additions (a component must not depend on them to run on OpenRTM):
 ``onConfigurationValue(name, value_str)`` (a validator hook, see its docstring) and
 ``getExecutionContextStats(ec_id)``.
+
+Differences from OpenRTM-aist-Python 2.1.0, on purpose (see also config.py and ec.py):
+* ``exit()`` called on the component's own EC thread (from a callback) continues in a new
+  thread, so the synchronous deactivation cannot dead-lock the EC; PY would time out.
+* ``addInPort``/``addOutPort`` give the port ``port.<kind>.dataport.*`` overlaid by the
+  port's own ``port.<kind>.<name>.*`` (PY overlays the general keys over the specific ones).
+* a port name clash is refused before the port is touched (PY sets the owner first).
+* no SDO services: ``add_service_profile`` (ComponentObserver) answers false,
+  ``get_service_profile``/``get_sdo_service``/``get_status`` raise InvalidParameter,
+  ``get_monitoring`` raises InterfaceNotImplemented.
 """
 import logging
 import sys
