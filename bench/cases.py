@@ -3,11 +3,13 @@
 - ``bare``: the bare absolute-deadline loop (:mod:`bench.bareloop`), the baseline;
 - ``main``: the unmodified component (``python RH_HandCtrlWrapper.py -f rtc.conf``) with
   the peer (:mod:`bench.peer`) on all four data ports (flush subscriptions, so every
-  cycle's JointGripVel is sent): period from the JointGripVel time stamps the component
-  writes each cycle, ThPos->Th and JointVel->JointGripVel latency, CPU and memory from
-  /proc; then the ``throughput`` steps in the same processes (``set_rate`` on its EC);
-- ``cost``: the same component file run by :mod:`bench.host`, which times each
-  ``onExecute``; the same peer and connections.
+  cycle's JointGripVel is sent): ThPos->Th and JointVel->JointGripVel latency, CPU and
+  memory from /proc, and the output timing (period of the JointGripVel time stamps the
+  component writes each cycle);
+- ``cost`` (:func:`instrumented`): the same component file run by :mod:`bench.host`,
+  which records when each ``onExecute`` starts and how long it takes: the EC's timing
+  (the actual period), the cycle cost, the ThPos->Th latency split at the cycle start;
+  then the ``throughput`` steps in the same processes (``set_rate`` on its EC).
 """
 import dataclasses
 import os
@@ -16,7 +18,7 @@ import time
 
 import numpy as np
 
-from bench import stats
+from bench import profile, stats
 from bench.procs import REPO, NamingService, Process, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 
@@ -27,7 +29,11 @@ PEER = "BenchPeer0"
 # (writer, port, reader, port): the four data ports of the component, all to the peer.
 CONNECTIONS = (("peer", "ThPos", "comp", "ThPos"), ("peer", "JointVel", "comp", "JointVel"),
                ("comp", "Th", "peer", "Th"), ("comp", "JointGripVel", "peer", "JointGripVel"))
-WARMUP_S = 1.0       # after activation, before any window: imports, first allocations, caches
+# The peer writes at a rate slightly off the component's, so that the phase of its writes
+# relative to the component's cycles sweeps the whole period about every 0.3 s: the
+# latency then shows the wait for the next cycle as an unsynchronised producer sees it,
+# not whatever fixed phase two equal-rate ECs happened to start with.
+PEER_RATE_FACTOR = 0.997
 SETTLE_S = 0.5       # after a set_rate, before its window
 
 
@@ -43,6 +49,8 @@ class Settings:
     step_duration: float = 5.0      # s per throughput step
     jointnum: int = 6
     sample_interval: float = 1.0    # s between /proc samples
+    profile_s: float = 0.0          # s of py-spy after the main window (0: none)
+    warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
 
@@ -51,7 +59,7 @@ def bare(settings):
     """The baseline loop in its own process for settings.duration at settings.rate."""
     out = os.path.join(settings.workdir, "bare.npz")
     proc = Process([sys.executable, "-m", "bench.bareloop", "--rate", str(settings.rate),
-                    "--duration", str(settings.duration + WARMUP_S), "--out", out],
+                    "--duration", str(settings.duration + settings.warmup), "--out", out],
                    env=env_for("embedded"), name="bare")
     try:
         proc.popen.wait(settings.duration * 3 + 60)
@@ -61,18 +69,19 @@ def bare(settings):
         raise CaseError("bare loop failed:\n" + proc.output()[-2000:])
     data = np.load(out)
     ticks = data["ticks"]
-    ticks = ticks[ticks >= ticks[0] + int(WARMUP_S * 1e9)]
+    ticks = ticks[ticks >= ticks[0] + int(settings.warmup * 1e9)]
     return {"timing": stats.period_stats(ticks, settings.rate),
-            "resources": {"cpu_pct": float(data["cpu_s"] / data["wall_s"] * 100.0)}}
+            "resources": {"cpu_pct": float(data["cpu_s"] / data["wall_s"] * 100.0)},
+            "loadavg_after": list(os.getloadavg())}
 
 
 class Session:
     """omniNames, the peer and a component process, connected on all four ports and
     active; ``stop()`` ends them (the peer writes its recordings) and returns those."""
 
-    def __init__(self, settings, runtime, python, tag, host_out=None, host_count=0):
+    def __init__(self, settings, runtime, python, tag, host_out=None, host_capacity=0):
         self.settings, self.runtime, self.python, self.tag = settings, runtime, python, tag
-        self.host_out, self.host_count = host_out, host_count
+        self.host_out, self.host_capacity = host_out, host_capacity
         self.procs = []
         self.naming = self.link = None
         self.peer_out = os.path.join(settings.workdir, "%s-peer.npz" % tag)
@@ -87,7 +96,8 @@ class Session:
         self.naming = NamingService().start()
         workdir = s.workdir
         peer_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-peer.conf"),
-                                   self.naming.address, s.rate, component=False)
+                                   self.naming.address, s.rate * PEER_RATE_FACTOR,
+                                   component=False)
         comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"),
                                    self.naming.address, s.rate)
         self.peer = self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf,
@@ -95,7 +105,7 @@ class Session:
                                 env_for("embedded"), "peer")
         if self.host_out:
             argv = [self.python, "-m", "bench.host", "--component", COMPONENT_FILE,
-                    "--class", COMPONENT_CLASS, "--count", str(self.host_count),
+                    "--class", COMPONENT_CLASS, "--capacity", str(self.host_capacity),
                     "--out", self.host_out, "--", "-f", comp_conf]
         else:
             argv = [self.python, COMPONENT_FILE, "-f", comp_conf]
@@ -151,8 +161,9 @@ def _window(values, by, start_ns, end_ns):
 
 
 def analyse_window(rec, start_ns, end_ns, rate):
-    """Period (from the component's JointGripVel stamps and from their arrival times at the
-    peer) and latency of the samples sent within [start_ns, end_ns) (wall clock)."""
+    """Output timing (the period of the component's JointGripVel stamps, and of their
+    arrivals at the peer) and latency of the samples sent within [start_ns, end_ns)
+    (wall clock)."""
     stamps = _window(rec["jgv_stamp"], rec["jgv_stamp"], start_ns, end_ns)
     arrivals = _window(rec["jgv_wall"], rec["jgv_stamp"], start_ns, end_ns)
     sent = (rec["sent_wall"] >= start_ns) & (rec["sent_wall"] < end_ns)
@@ -163,8 +174,8 @@ def analyse_window(rec, start_ns, end_ns, rate):
     ok = jidx < len(jseq)
     ok[ok] = jseq[jidx[ok]] == sent_seq[ok]
     return {
-        "timing": stats.period_stats(stamps, rate),
-        "timing_at_peer": stats.period_stats(np.sort(arrivals), rate),
+        "output_timing": stats.period_stats(stamps, rate),
+        "output_timing_at_peer": stats.period_stats(np.sort(arrivals), rate),
         "latency": {
             "thpos_th": stats.match_latency(sent_seq, sent_mono, rec["th_seq"], rec["th_mono"]),
             "jointvel_jointgripvel": stats.match_latency(sent_seq, sent_mono, rec["jgv_seq"],
@@ -175,26 +186,23 @@ def analyse_window(rec, start_ns, end_ns, rate):
     }
 
 
-def main_and_throughput(settings, runtime, python, throughput=True):
-    """The main window at the nominal rate, then the throughput steps, in one session."""
-    windows = []
+def main(settings, runtime, python):
+    """The unmodified component: latency, output timing, CPU and memory over one window."""
     session = Session(settings, runtime, python, runtime + "-main")
     with session:
-        time.sleep(WARMUP_S)
+        time.sleep(settings.warmup)
         session.check_alive()
-        with ProcSampler(session.comp.pid, settings.sample_interval) as sampler:
+        names = profile.thread_names(session.comp.pid)
+        with ProcSampler(session.comp.pid, settings.sample_interval, names) as sampler:
             start = time.time_ns()
             time.sleep(settings.duration)
             end = time.time_ns()
         session.check_alive()
-        if throughput:
-            for rate in settings.throughput_rates:
-                session.link.set_rate(session.refs["comp"], rate)
-                time.sleep(SETTLE_S)
-                w0 = time.time_ns()
-                time.sleep(settings.step_duration)
-                windows.append((rate, w0, time.time_ns()))
-            session.check_alive()
+        profiled = None
+        if settings.profile_s > 0:
+            raw = os.path.join(settings.workdir, "%s-py-spy.txt" % runtime)
+            if profile.record(session.comp.pid, settings.profile_s, raw):
+                profiled = profile.summarize(raw, settings.profile_s, profile.RATE)
     rec = session.recordings
     if rec is None:
         raise CaseError("%s: the peer wrote no recordings\n%s" % (session.tag, session.outputs()))
@@ -206,19 +214,75 @@ def main_and_throughput(settings, runtime, python, throughput=True):
         resources["rss_growth_kib"] = float(series["rss_kib"][-1] - series["rss_kib"][0])
         resources["rss_series_kib"] = series["rss_kib"]
     result["resources"] = resources
+    result["loadavg_after"] = list(os.getloadavg())
     result["peer_rejected_samples"] = int(rec["bad"].sum())
-    if throughput:
-        result["throughput"] = throughput_result(rec, windows)
+    if profiled is not None:
+        result["profile"] = profiled
     return result
 
 
-def throughput_result(rec, windows, limit_pct=10.0):
-    """Per step: achieved rate and p99 period error; the limit is the highest rate of the
-    unbroken run of passing steps from the lowest one (None if the lowest fails)."""
+def instrumented(settings, runtime, python, throughput=True):
+    """The component run by bench.host: EC tick timing, onExecute cost and the ThPos->Th
+    latency split over one window at the nominal rate; then the throughput steps."""
+    rates = settings.throughput_rates if throughput else ()
+    capacity = int((settings.warmup + settings.duration) * settings.rate * 1.1 + sum(
+        (SETTLE_S + settings.step_duration) * rate * 1.1 for rate in rates)) + 1000
+    out = os.path.join(settings.workdir, runtime + "-host.npz")
+    session = Session(settings, runtime, python, runtime + "-host", host_out=out,
+                      host_capacity=capacity)
+    steps = []
+    with session:
+        time.sleep(settings.warmup)
+        start = time.monotonic_ns()
+        time.sleep(settings.duration)
+        end = time.monotonic_ns()
+        session.check_alive()
+        for rate in rates:
+            session.link.set_rate(session.refs["comp"], rate)
+            time.sleep(min(SETTLE_S, settings.step_duration))
+            w0 = time.monotonic_ns()
+            time.sleep(settings.step_duration)
+            steps.append((rate, w0, time.monotonic_ns()))
+        session.check_alive()
+        with open(out + ".dump", "w"):
+            pass
+        deadline = time.monotonic() + 30
+        while not os.path.exists(out):
+            session.check_alive()
+            if time.monotonic() > deadline:
+                raise CaseError("%s: no onExecute records\n%s" % (session.tag, session.outputs()))
+            time.sleep(0.05)
+    with np.load(out) as data:
+        host = {key: data[key] for key in data.files}
+    result = {"loadavg_after": list(os.getloadavg()), "records": int(len(host["starts"]))}
+    keep = (host["starts"] >= start) & (host["starts"] < end)
+    window = {key: values[keep] for key, values in host.items()}
+    result["timing"] = stats.period_stats(window["starts"], settings.rate)
+    result["cost"] = cost_result(window, settings.rate)
+    if session.recordings is not None:
+        result["latency_split"] = latency_split(session.recordings, window["starts"])
+    if throughput:
+        result["throughput"] = throughput_result(host["starts"], steps)
+    return result
+
+
+def cost_result(window, rate):
+    """onExecute durations, split into OutPort.write, InPort.isNew/read and the rest."""
+    summary = stats.summary_ms(window["costs"])
+    return {"on_execute_ms": summary,
+            "on_execute_p99_pct_of_period": summary["p99"] * rate / 10.0,
+            "in_port_writes_ms": stats.summary_ms(window["writes"]),
+            "in_port_reads_ms": stats.summary_ms(window["reads"]),
+            "rest_ms": stats.summary_ms(window["costs"] - window["writes"] - window["reads"])}
+
+
+def throughput_result(starts, windows, limit_pct=10.0):
+    """Per step: achieved rate and p99 period error of the EC's ticks; the limit is the
+    highest rate of the unbroken run of passing steps from the lowest one (None if the
+    lowest fails)."""
     steps, limit = [], None
     for rate, w0, w1 in windows:
-        stamps = _window(rec["jgv_stamp"], rec["jgv_stamp"], w0, w1)
-        timing = stats.period_stats(stamps, rate)
+        timing = stats.period_stats(starts[(starts >= w0) & (starts < w1)], rate)
         ok = "error" not in timing and timing["error_p99_pct"] < limit_pct
         steps.append({"rate_hz": rate, "ok": bool(ok),
                       **{k: timing.get(k) for k in ("achieved_rate_hz", "error_p99_pct",
@@ -232,27 +296,17 @@ def throughput_result(rec, windows, limit_pct=10.0):
             "steps": steps, "limit_hz": limit}
 
 
-def cost(settings, runtime, python):
-    """onExecute duration per cycle (and the true tick start times) under the runtime."""
-    count = int((WARMUP_S + settings.duration) * settings.rate)
-    out = os.path.join(settings.workdir, runtime + "-host.npz")
-    session = Session(settings, runtime, python, runtime + "-cost", host_out=out,
-                      host_count=count)
-    with session:
-        # OpenRTM may run well below the nominal rate: allow for half of it, and more.
-        deadline = time.monotonic() + 2 * count / settings.rate + 30
-        while not os.path.exists(out):
-            session.check_alive()
-            if time.monotonic() > deadline:
-                raise CaseError("%s: no onExecute records after %.0f s\n%s"
-                                % (session.tag, 2 * count / settings.rate + 30, session.outputs()))
-            time.sleep(0.1)
-    with np.load(out) as data:
-        starts, costs = data["starts"], data["costs"]
-    skip = int(WARMUP_S * settings.rate)
-    starts, costs = starts[skip:], costs[skip:]
-    summary = stats.summary_ms(costs)
-    period_ms = 1e3 / settings.rate
-    return {"on_execute_ms": summary,
-            "on_execute_p99_pct_of_period": summary["p99"] / period_ms * 100.0,
-            "timing_ec_ticks": stats.period_stats(starts, settings.rate)}
+def latency_split(rec, starts):
+    """ThPos->Th split at the start of the component cycle that forwarded the sample (the
+    host's onExecute start times and the peer's clock are both CLOCK_MONOTONIC):
+    ``wait`` = sent -> that cycle's start (the periodic schedule), ``reaction`` = cycle
+    start -> Th at the peer (the runtime's and the component's work and the transport)."""
+    seq, arrival = stats.first_arrivals(rec["th_seq"], rec["th_mono"])
+    sent_idx = np.searchsorted(rec["sent_seq"], seq)
+    ok = (sent_idx < len(rec["sent_seq"])) & (arrival > starts[0]) & (arrival <= starts[-1])
+    ok[ok] = rec["sent_seq"][sent_idx[ok]] == seq[ok]
+    arrival, sent = arrival[ok], rec["sent_mono"][sent_idx[ok]]
+    cycle = starts[np.searchsorted(starts, arrival) - 1]
+    return {"thpos_th": stats.latency_stats(sent, arrival),
+            "wait_for_cycle": stats.latency_stats(sent, cycle),
+            "reaction": stats.latency_stats(cycle, arrival)}

@@ -49,8 +49,12 @@ def parse_args(argv):
         "%g" % r for r in cases.Settings.throughput_rates), help="Hz, comma list, ascending")
     p.add_argument("--step-duration", type=float, default=5.0,
                    help="seconds per throughput step (default 5)")
+    p.add_argument("--warmup", type=float, default=1.0,
+                   help="seconds after activation before a window (default 1)")
     p.add_argument("--jointnum", type=int, default=6)
     p.add_argument("--out", default=os.path.join(REPO, "out", "bench", "results.json"))
+    p.add_argument("--profile", type=float, default=0.0, metavar="SECONDS",
+                   help="after the main window, py-spy the component for SECONDS (needs py-spy)")
     p.add_argument("--keep-raw", action="store_true",
                    help="keep the raw recordings (.npz) next to the JSON")
     args = p.parse_args(argv)
@@ -72,7 +76,9 @@ def parse_args(argv):
 
 def select_runtimes(args):
     """[(runtime, python)] to run, or raise SystemExit with a reason."""
-    openrtm = args.openrtm_python or find_openrtm_python()
+    openrtm = args.openrtm_python
+    if openrtm is None and args.runtime != "embedded":
+        openrtm = find_openrtm_python()
     wanted = args.runtime or ("both" if openrtm else "embedded")
     out = []
     if wanted in ("embedded", "both"):
@@ -110,6 +116,14 @@ def _run(errors, what, func, *args):
     return value
 
 
+def _merge(runtime_results, run, value):
+    """A case's figures into the runtime's results; its bookkeeping under runs.<run>."""
+    meta = {key: value.pop(key) for key in ("wall_s", "loadavg_after", "error", "records")
+            if key in value}
+    runtime_results["runs"][run] = meta
+    runtime_results.update(value)
+
+
 def main(argv=None):
     args = parse_args(argv)
     runtimes = select_runtimes(args)
@@ -118,7 +132,7 @@ def main(argv=None):
                               throughput_rates=args.throughput_rates,
                               step_duration=args.step_duration, jointnum=args.jointnum,
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
-                              workdir=workdir)
+                              profile_s=args.profile, warmup=args.warmup, workdir=workdir)
     pythons = dict(runtimes)
     results = {
         "schema": 1,
@@ -129,7 +143,7 @@ def main(argv=None):
         "settings": {"rate_hz": args.rate, "duration_s": args.duration,
                      "throughput_rates_hz": list(args.throughput_rates),
                      "step_duration_s": args.step_duration, "jointnum": args.jointnum,
-                     "warmup_s": cases.WARMUP_S, "cases": args.cases,
+                     "warmup_s": args.warmup, "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},
         "runtimes": {},
     }
@@ -138,14 +152,18 @@ def main(argv=None):
         if "bare" in args.cases:
             results["bare_loop"] = _run(errors, "bare loop", cases.bare, settings)
         for runtime, python in runtimes:
-            r = results["runtimes"].setdefault(runtime, {})
-            if "main" in args.cases or "throughput" in args.cases:
+            r = results["runtimes"].setdefault(runtime, {"runs": {}})
+            if "main" in args.cases:
+                _merge(r, "main", _run(errors, "%s: main window (latency, CPU, memory)" % runtime,
+                                       cases.main, settings, runtime, python))
+            if "cost" in args.cases or "throughput" in args.cases:
                 steps = "throughput" in args.cases
-                r.update(_run(errors, "%s: main window%s" % (runtime, " + throughput steps" * steps),
-                              cases.main_and_throughput, settings, runtime, python, steps))
-            if "cost" in args.cases:
-                r["cost"] = _run(errors, "%s: onExecute cost" % runtime, cases.cost, settings,
-                                 runtime, python)
+                _merge(r, "cost", _run(errors, "%s: instrumented window (EC timing, onExecute "
+                                       "cost)%s" % (runtime, " + throughput steps" * steps),
+                                       cases.instrumented, settings, runtime, python, steps))
+        if "bare" in args.cases:
+            results["bare_loop_end"] = _run(errors, "bare loop (again, for the load's drift)",
+                                            cases.bare, settings)
         results["finished"] = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
         results["errors"] = errors
         results["comparison"] = report.comparisons(results)

@@ -167,7 +167,7 @@ class BenchPeer(OpenRTM_aist.DataFlowComponentBase):
     def arrays(self):
         count = len(self.sent_wall)
         out = {"sent_seq": self.sent_seq[:count], "sent_mono": self.sent_mono[:count],
-               "sent_wall": self.sent_wall}
+               "sent_wall": self.sent_wall[:count]}
         out.update(self.th.arrays("th"))
         out.update(self.jgv.arrays("jgv"))
         return out

@@ -59,7 +59,22 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True):
 
 def proc_cpu_s(pid):
     """utime + stime of every thread of pid, in seconds."""
-    with open("/proc/%d/stat" % pid, encoding="ascii") as f:
+    return proc_cpu_s_path("/proc/%d/stat" % pid)
+
+
+def thread_cpu_s(pid):
+    """{tid: utime + stime in seconds} for every thread of pid right now."""
+    out = {}
+    for tid in os.listdir("/proc/%d/task" % pid):
+        try:
+            out[int(tid)] = proc_cpu_s_path("/proc/%d/task/%s/stat" % (pid, tid))
+        except (OSError, ValueError, IndexError):
+            pass  # the thread ended
+    return out
+
+
+def proc_cpu_s_path(path):
+    with open(path, encoding="ascii") as f:
         fields = f.read().rpartition(")")[2].split()
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
@@ -73,9 +88,11 @@ class ProcSampler:
     """CPU seconds and resident memory of one process, sampled from /proc on a thread of
     ours (the measured process does nothing for it)."""
 
-    def __init__(self, pid, interval=1.0):
+    def __init__(self, pid, interval=1.0, thread_names=None):
         self.pid, self.interval = pid, interval
+        self.thread_names = thread_names or {}
         self.samples = []  # (monotonic s, cpu s, rss KiB)
+        self.threads = []  # ({tid: cpu s} at the start, at the end)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="sampler-%d" % pid, daemon=True)
 
@@ -90,6 +107,7 @@ class ProcSampler:
             self.sample()
 
     def __enter__(self):
+        self.threads.append(thread_cpu_s(self.pid))
         self.sample()
         self._thread.start()
         return self
@@ -98,6 +116,10 @@ class ProcSampler:
         self._stop.set()
         self._thread.join()
         self.sample()
+        try:
+            self.threads.append(thread_cpu_s(self.pid))
+        except OSError:
+            pass
 
     def result(self):
         """CPU share of one core (%) over the sampled window, RSS first/last/max (KiB) and
@@ -106,8 +128,15 @@ class ProcSampler:
             return {"error": "fewer than two samples of pid %d" % self.pid}
         (t0, c0, m0), (t1, c1, m1) = self.samples[0], self.samples[-1]
         rss = [s[2] for s in self.samples]
+        threads = []
+        if len(self.threads) == 2:
+            begin, end = self.threads
+            for tid in sorted(end, key=lambda t: begin.get(t, 0.0) - end[t]):
+                threads.append({"tid": tid, "name": self.thread_names.get(tid, "?"),
+                                "cpu_pct": (end[tid] - begin.get(tid, 0.0)) / (t1 - t0) * 100.0})
         return {
             "cpu_pct": (c1 - c0) / (t1 - t0) * 100.0,
+            "threads": threads,
             "window_s": t1 - t0,
             "rss_kib": {"first": m0, "last": m1, "max": max(rss), "min": min(rss)},
             "series": {"t_s": [round(s[0] - t0, 3) for s in self.samples], "rss_kib": rss},

@@ -4,31 +4,40 @@ import math
 from bench.stats import ratio
 
 # (key path in a runtime's results, label, unit, which way is better)
-# better: "low", "high", or "zero" (closer to 0 is better; compared by absolute value)
+# better: "low", "high", "zero" (closer to 0 is better; compared by absolute value),
+# "nominal" (closer to the nominal period), "noise" (like zero, but values within
+# MEMORY_NOISE_KIB count as 0), "info" (shown, not compared)
 FIGURES = (
     ("timing.achieved_rate_hz", "achieved rate", "Hz", "high"),
-    ("timing.mean_period_error_pct", "mean period error", "%", "zero"),
-    ("timing.drift_ms", "drift over the window", "ms", "zero"),
+    ("timing.mean_period_error_pct", "|mean period error|", "%", "zero"),
+    ("timing.drift_ms", "|drift| over the window", "ms", "zero"),
     ("timing.period_ms.p50", "period p50", "ms", "nominal"),
     ("timing.period_ms.p99", "period p99", "ms", "low"),
     ("timing.period_ms.p99_9", "period p99.9", "ms", "low"),
     ("timing.period_ms.max", "period max", "ms", "low"),
     ("timing.error_p99_pct", "p99 |period error|", "%", "low"),
     ("timing.overrun_pct", "overruns (>1.5 T)", "%", "low"),
-    ("cost.timing_ec_ticks.period_ms.p99", "EC tick period p99 (host)", "ms", "low"),
+    ("output_timing.period_ms.p99", "JointGripVel stamp period p99", "ms", "low"),
+    ("output_timing.period_ms.p99_9", "JointGripVel stamp period p99.9", "ms", "low"),
     ("cost.on_execute_ms.p50", "onExecute p50", "ms", "low"),
     ("cost.on_execute_ms.p99", "onExecute p99", "ms", "low"),
     ("cost.on_execute_ms.max", "onExecute max", "ms", "low"),
+    ("cost.in_port_writes_ms.p50", "  of which OutPort.write p50", "ms", "low"),
+    ("cost.in_port_reads_ms.p50", "  of which InPort.isNew/read p50", "ms", "low"),
+    ("cost.rest_ms.p50", "  of which the rest p50 (component code)", "ms", "info"),
     ("latency.thpos_th.p50", "ThPos->Th p50", "ms", "low"),
     ("latency.thpos_th.p99", "ThPos->Th p99", "ms", "low"),
     ("latency.thpos_th.max", "ThPos->Th max", "ms", "low"),
+    ("latency_split.wait_for_cycle.p50", "  ThPos->cycle start p50 (wait)", "ms", "low"),
+    ("latency_split.reaction.p50", "  cycle start->Th p50 (reaction)", "ms", "low"),
+    ("latency_split.reaction.p99", "  cycle start->Th p99 (reaction)", "ms", "low"),
     ("latency.jointvel_jointgripvel.p50", "JointVel->JointGripVel p50", "ms", "low"),
     ("latency.jointvel_jointgripvel.p99", "JointVel->JointGripVel p99", "ms", "low"),
     ("latency.component_stamp_to_peer.p50", "JointGripVel write->arrival p50", "ms", "low"),
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
-    ("resources.rss_growth_kib", "RSS growth over the window", "KiB", "zero"),
-    ("resources.rss_growth_kib_per_h", "RSS growth rate", "KiB/h", "zero"),
+    ("resources.rss_growth_kib", "|RSS growth| over the window", "KiB", "noise"),
+    ("resources.rss_growth_kib_per_h", "RSS growth rate (fit)", "KiB/h", "info"),
     ("throughput.limit_hz", "throughput limit", "Hz", "high"),
 )
 BARE_FIGURES = ("timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
@@ -56,7 +65,11 @@ def at_least_as_good(ours, theirs, better, nominal=None):
         return ours >= theirs
     if better == "zero":
         return abs(ours) <= abs(theirs)
-    return abs(ours - nominal) <= abs(theirs - nominal)
+    if better == "noise":
+        return max(abs(ours) - MEMORY_NOISE_KIB, 0) <= max(abs(theirs) - MEMORY_NOISE_KIB, 0)
+    if better == "nominal":
+        return abs(ours - nominal) <= abs(theirs - nominal)
+    return None
 
 
 def comparisons(results, ours="embedded", theirs="openrtm", base="bare_loop"):
@@ -68,6 +81,8 @@ def comparisons(results, ours="embedded", theirs="openrtm", base="bare_loop"):
         a = get(runtimes.get(ours, {}), path)
         b = get(runtimes.get(theirs, {}), path)
         c = get(results.get(base, {}), path) if path in BARE_FIGURES else math.nan
+        if better in ("zero", "noise"):  # sizes of an error: compare magnitudes
+            a, b, c = abs(a), abs(b), abs(c)
         out[path] = {"ours": a, "theirs": b, "bare": c, "ours/theirs": ratio(a, b),
                      "ours/bare": ratio(a, c), "as_good": at_least_as_good(a, b, better, nominal)}
     return out
@@ -119,7 +134,7 @@ def _fmt(value):
         return value
     if value is None or not math.isfinite(value):
         return "-"
-    if value == 0:
+    if abs(value) < 5e-4:
         return "0"
     if abs(value) >= 1000:
         return "%.0f" % value
@@ -143,6 +158,7 @@ def table(results, ours="embedded", theirs="openrtm"):
              for row in [header] + rows]
     lines.insert(1, "-" * len(lines[0]))
     lines.append("")
+    lines += details(results)
     lines.append("targets (%s):" % ours)
     for t in results.get("targets", []):
         verdict = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
@@ -151,6 +167,29 @@ def table(results, ours="embedded", theirs="openrtm"):
         if t.get("worse"):
             lines.append("      worse than OpenRTM: " + ", ".join(names[p][0] for p in t["worse"]))
     return "\n".join(lines)
+
+
+def details(results):
+    """Lines on the load's drift (bare loop at start and end), CPU by thread, profiles."""
+    lines = []
+    start, end = results.get("bare_loop", {}), results.get("bare_loop_end", {})
+    if "timing" in start and "timing" in end:
+        lines.append("bare loop at the start / end: period p99 %s / %s ms, p99.9 %s / %s ms" % (
+            _fmt(get(start, "timing.period_ms.p99")), _fmt(get(end, "timing.period_ms.p99")),
+            _fmt(get(start, "timing.period_ms.p99_9")), _fmt(get(end, "timing.period_ms.p99_9"))))
+    for runtime, r in results.get("runtimes", {}).items():
+        threads = r.get("resources", {}).get("threads", [])
+        if threads:
+            lines.append("CPU by thread (%s): " % runtime + ", ".join(
+                "%s %s%%" % (t["name"], _fmt(t["cpu_pct"])) for t in threads if t["cpu_pct"] >= 0.05))
+        prof = r.get("profile")
+        if prof:
+            lines.append("py-spy --gil (%s): GIL held %s%% of a core; top self: %s" % (
+                runtime, _fmt(prof["gil_held_pct_of_core"]), ", ".join(
+                    "%s %s%%" % (f["function"], _fmt(f["pct_of_core"])) for f in prof["self"][:8])))
+    if lines:
+        lines.append("")
+    return lines
 
 
 def markdown(results, ours="embedded", theirs="openrtm"):

@@ -1,0 +1,82 @@
+"""Smoke run of every benchmark case with tiny durations: the harness works end to end and
+the JSON has the expected keys and sane values. Timings are never pass/fail here (this
+machine is shared and noisy); the real runs are ``python -m bench`` (docs/benchmarks.md)."""
+import json
+import math
+import os
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from bench import cli, report  # noqa: E402
+
+TINY = ["--duration", "0.5", "--warmup", "0.2", "--step-duration", "0.3",
+        "--throughput-rates", "1000,2000"]
+OPENRTM_PYTHON = cli.find_openrtm_python()
+
+
+def run(tmp_path, *extra):
+    out = tmp_path / "results.json"
+    code = cli.main(TINY + ["--out", str(out)] + list(extra))
+    results = json.loads(out.read_text())
+    assert code == 0, results.get("errors")
+    return results
+
+
+def check_runtime(r, rate=1000.0):
+    timing = r["timing"]
+    assert timing["ticks"] > 0.2 * rate * 0.5
+    assert 0.3 / rate * 1e3 < timing["period_ms"]["p50"] < 3.0 / rate * 1e3
+    assert timing["period_ms"]["p50"] <= timing["period_ms"]["p99"] <= timing["period_ms"]["max"]
+    assert r["output_timing"]["ticks"] > 0
+    cost = r["cost"]
+    assert 0 < cost["on_execute_ms"]["p50"] <= cost["on_execute_ms"]["max"]
+    assert cost["in_port_writes_ms"]["p50"] + cost["in_port_reads_ms"]["p50"] < cost["on_execute_ms"]["max"]
+    for key in ("thpos_th", "jointvel_jointgripvel"):
+        latency = r["latency"][key]
+        assert latency["count"] > 0 and latency["negative"] == 0
+        assert 0 < latency["p50"] <= latency["max"] < 1000
+        assert latency["delivered_pct"] > 50
+    split = r["latency_split"]
+    assert split["wait_for_cycle"]["count"] > 0 and split["reaction"]["p50"] > 0
+    resources = r["resources"]
+    assert 0 < resources["cpu_pct"] < 200
+    assert resources["rss_kib"]["max"] > 1000
+    assert resources["threads"] and "rss_growth_kib" in resources
+    steps = r["throughput"]["steps"]
+    assert [s["rate_hz"] for s in steps][:1] == [1000.0]
+    assert r["peer_rejected_samples"] == 0
+
+
+def test_every_case_on_the_project_runtime(tmp_path, capsys):
+    results = run(tmp_path, "--runtime", "embedded")
+    assert results["errors"] == []
+    assert results["machine"]["cores"] >= 1
+    assert results["machine"]["interpreters"]["embedded"]["omniorb"]
+    bare = results["bare_loop"]["timing"]
+    assert bare["ticks"] > 0 and math.isfinite(bare["mean_period_error_pct"])
+    assert "timing" in results["bare_loop_end"]
+    check_runtime(results["runtimes"]["embedded"])
+    names = {t["target"] for t in results["targets"]}
+    assert any("CPU < 15 %" in n for n in names) and len(names) == len(results["targets"])
+    assert set(results["comparison"]) == {path for path, *_ in report.FIGURES}
+    printed = capsys.readouterr().out
+    assert "period p99" in printed and "targets (embedded)" in printed
+
+
+@pytest.mark.openrtm
+@pytest.mark.skipif(OPENRTM_PYTHON is None, reason="no interpreter with OpenRTM_aist found "
+                    "(candidates: %s)" % ", ".join(cli.OPENRTM_CANDIDATES))
+def test_both_runtimes_and_ratios(tmp_path):
+    results = run(tmp_path, "--runtime", "both", "--openrtm-python", OPENRTM_PYTHON,
+                  "--cases", "main,cost")
+    for runtime in ("embedded", "openrtm"):
+        r = results["runtimes"][runtime]
+        assert r["cost"]["on_execute_ms"]["count"] > 0
+        assert r["latency"]["thpos_th"]["count"] > 0
+        assert "throughput" not in r
+    cpu = results["comparison"]["resources.cpu_pct"]
+    assert cpu["ours/theirs"] == pytest.approx(cpu["ours"] / cpu["theirs"])
+    assert results["machine"]["interpreters"]["openrtm"]["openrtm_aist"]
