@@ -69,6 +69,10 @@ def _positive(view, key, default, kind=float):
     return value
 
 
+# Exceptions meaning the peer is unreachable or gone (a call timeout is a TRANSIENT).
+PEER_GONE = (CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST, CORBA.COMM_FAILURE, CORBA.INV_OBJREF)
+
+
 def _call(method, *args):
     """One CORBA call, retried once when the reply was lost in transit (as OpenRTM-Python)."""
     try:
@@ -296,8 +300,13 @@ class _PullInConnector:
     def take(self):
         try:
             status, data = _call(self._ref.get)
-        except Exception as err:
+        except PEER_GONE as err:
             self._port._connection_lost(self, err)
+            return None
+        except Exception as err:
+            # OpenRTM-Python answers BUFFER_EMPTY with a str where octets belong, so its
+            # ORB sends BAD_PARAM instead: a failed read, not a lost peer.
+            self._port._failed_get(self, err)
             return None
         if status != OpenRTM.PORT_OK:
             return None
@@ -334,6 +343,7 @@ class InPort(_DataPort):
         self._rejected = 0
         self._count_lock = threading.Lock()
         self._reject_log = RateLimitedLog(_log)
+        self._get_log = RateLimitedLog(_log)
 
     @property
     def rejected_count(self):
@@ -344,6 +354,10 @@ class InPort(_DataPort):
         with self._count_lock:
             self._rejected += 1
         self._reject_log.warning("port %s: " + msg, self._profile_name, *args)
+
+    def _failed_get(self, conn, err):
+        self._get_log.warning("port %s: get() on connector %s failed: %s", self._profile_name,
+                              conn.id, err)
 
     def isNew(self):
         active = self._active

@@ -11,6 +11,7 @@ import sys
 import threading
 import time
 
+import omniORB
 import pytest
 from omniORB import CORBA
 
@@ -405,6 +406,32 @@ def test_undecodable_pull_answer_is_dropped_and_counted(ports, caplog):
     fake.answer = (OpenRTM.BUFFER_EMPTY, b"")
     assert inport.read().data == [] and inport.rejected_count == 2
     deactivate(fake)
+    deactivate(peer)
+
+
+def test_pull_peer_raising_bad_param_keeps_the_connector(ports, caplog):
+    """OpenRTM-Python's OutPortCdr answers BUFFER_EMPTY with a str, which its ORB turns into
+    BAD_PARAM: that must read as "no data", while a peer that is gone drops the connector."""
+    inport = ports(ports.InPort, "in", "A0")
+
+    class Flaky(OpenRTM__POA.OutPortCdr):
+        error = CORBA.BAD_PARAM(omniORB.BAD_PARAM_WrongPythonType, CORBA.COMPLETED_MAYBE)
+
+        def get(self):
+            raise self.error
+    flaky = Flaky()
+    ior = CORBA.ORB_init([], CORBA.ORB_ID).object_to_string(activate(flaky))
+    peer = make_peer(publish={"dataport.corba_cdr.outport_ior": ior})
+    assert connect(inport, [inport, peer.ref], PULL)[0] == RTC.RTC_OK
+    with caplog.at_level(logging.WARNING, logger="rtmlite.dataports"):
+        for _ in range(3):
+            assert inport.read().data == []
+    assert len(inport.getConnectorProfiles()) == 1 and inport.rejected_count == 0
+    assert len([r for r in caplog.records if "get() on connector" in r.getMessage()]) == 1
+    Flaky.error = CORBA.OBJECT_NOT_EXIST(0, CORBA.COMPLETED_NO)
+    inport.read()
+    rtsupport.wait_until(lambda: not inport.getConnectorProfiles(), what="connector dropped")
+    deactivate(flaky)
     deactivate(peer)
 
 
