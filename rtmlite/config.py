@@ -78,14 +78,13 @@ def string_to(current, text):
 
 
 class Config:
-    """One bound parameter: variable holder, default string, conversion, last string seen."""
+    """One bound parameter: variable holder, conversion, last string seen."""
 
-    __slots__ = ("name", "var", "default_value", "trans", "string_value")
+    __slots__ = ("name", "var", "trans", "string_value")
 
-    def __init__(self, name, var, default_value, trans=None):
+    def __init__(self, name, var, trans=None):
         self.name = name
         self.var = var
-        self.default_value = default_value
         self.trans = trans
         self.string_value = ""
 
@@ -171,7 +170,7 @@ class ConfigAdmin:
             if param_name in self._params:
                 _log.error("bindParameter: configuration parameter %r is already bound", param_name)
                 return False
-            conf = Config(param_name, var, def_val, trans)
+            conf = Config(param_name, var, trans)
             try:
                 value = conf.convert(def_val)
             except ValueError as err:

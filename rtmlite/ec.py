@@ -126,13 +126,12 @@ class _Member:
     failed callback or an applied request).
     """
 
-    __slots__ = ("ref", "handle", "servant", "owner", "curr", "next", "lock", "request", "request_seq",
+    __slots__ = ("ref", "handle", "owner", "curr", "next", "lock", "request", "request_seq",
                  "consumed_seq", "consumed_at", "settled_seq", "outcome") + _CALLBACKS
 
     def __init__(self, ref, handle, lock, servant=None, owner=False, name="?"):
         self.ref = ref
         self.handle = handle
-        self.servant = servant
         self.owner = owner
         self.curr = self.next = INACTIVE
         self.lock = lock              # the EC's condition: guards request* and settle
