@@ -422,6 +422,37 @@ def test_system_exit_in_a_callback_stops_the_ec_with_a_message(make, caplog):
     assert ec.start() == RTC.RTC_OK and ec.get_component_state(ref) == RTC.ACTIVE_STATE
 
 
+class Empty(DataFlowComponentBase):
+    def onExecute(self, ec_id):
+        return RTC.RTC_OK
+
+
+def test_the_tick_path_allocates_nothing(make):
+    """pre/do/post of an ACTIVE member with an empty onExecute: no memory kept, ~none used."""
+    import tracemalloc
+    comp, ref = make(cls=Empty)
+    ec = comp._owned[0]
+    assert ec.activate_component(ref) == RTC.RTC_OK
+    ec.stop()
+    (member,) = ec._members
+
+    def ticks(n):
+        for k in range(n):
+            member.pre(k)
+            member.do()
+            member.post()
+    ticks(100)
+    tracemalloc.start()
+    try:
+        before, _ = tracemalloc.get_traced_memory()
+        ticks(5000)
+        after, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert after - before <= 0 and peak - before < 1024, (after - before, peak - before)
+    assert member.curr == RTC.ACTIVE_STATE
+
+
 # --- joining a foreign EC ---------------------------------------------------------------------
 
 def test_add_and_remove_component(make):
