@@ -39,6 +39,8 @@ SYNC_CALL_TIMEOUT = 0.1          # s: calls made in the component's thread (flus
 ASYNC_CALL_TIMEOUT = 1.0         # s: calls made by a publisher thread (new, periodic)
 DEFAULT_PUSH_RATE = 1000.0       # Hz, OpenRTM-Python's PublisherPeriodic default
 CALL_TIMEOUT_KEY = "corba_cdr.call_timeout"   # dataport.corba_cdr.call_timeout, seconds
+# Exceptions meaning the peer is unreachable or gone (a call timeout is a TRANSIENT).
+PEER_GONE = (CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST, CORBA.COMM_FAILURE, CORBA.INV_OBJREF)
 
 
 def connector_view(config, properties, side):
@@ -69,10 +71,6 @@ def _positive(view, key, default, kind=float):
     return value
 
 
-# Exceptions meaning the peer is unreachable or gone (a call timeout is a TRANSIENT).
-PEER_GONE = (CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST, CORBA.COMM_FAILURE, CORBA.INV_OBJREF)
-
-
 def _call(method, *args):
     """One CORBA call, retried once when the reply was lost in transit (as OpenRTM-Python)."""
     try:
@@ -88,7 +86,10 @@ def _peer_ref(properties, stem, interface):
     ior = nvutil.find_value(properties, "dataport.corba_cdr.%s_ior" % stem)
     obj = None
     if isinstance(ior, str) and ior.startswith("IOR:"):
-        obj = orb.orb().string_to_object(ior)
+        try:
+            obj = orb.orb().string_to_object(ior)
+        except CORBA.Exception as err:
+            _log.warning("unusable dataport.corba_cdr.%s_ior (%s); trying %s_ref", stem, err, stem)
     if obj is None:
         ref = nvutil.find_value(properties, "dataport.corba_cdr.%s_ref" % stem)
         if isinstance(ref, CORBA.Object):
@@ -239,6 +240,9 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
 
     FIFO like OpenRTM's RingBuffer: read() takes the oldest unread sample; a full buffer
     drops its oldest (``overwrite``) or refuses with BUFFER_FULL (``do_nothing``).
+    Decoding here, on the ORB thread, rather than at read() (as OpenRTM does) lets put
+    answer truthfully (PORT_ERROR for bytes that are not this type), keeps garbage out of
+    the buffer, and leaves no unmarshalling in the component's thread.
     """
 
     def __init__(self, port, connector_id, little, length, overwrite):

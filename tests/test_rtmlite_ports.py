@@ -349,6 +349,42 @@ def test_unknown_ids_and_empty_profiles(ports):
     assert inport.read() is inport._value
 
 
+def test_connect_and_disconnect_while_the_component_thread_writes_and_reads(ports):
+    """The per-cycle path reads a snapshot: churn on ORB calls never breaks it."""
+    inport, outport = ports(ports.InPort, "in", "A0"), ports(ports.OutPort, "out", "B0")
+    errors, stop, received = [], threading.Event(), []
+
+    def cycle():
+        try:
+            sec = 0
+            while not stop.is_set():
+                sec += 1
+                outport.write(tds(sec, 0, [float(sec)]))
+                while inport.isNew():
+                    received.append(inport.read().tm.sec)
+                time.sleep(0.0005)          # a ~1 kHz component cycle, not a synchronisation
+        except Exception as err:  # reported below: an exception here is the failure
+            errors.append(err)
+    worker = threading.Thread(target=cycle)
+    worker.start()
+    try:
+        for round_ in range(30):
+            members = [outport, inport] if round_ % 2 else [inport, outport]
+            sub = ("flush", "new", "periodic")[round_ % 3]
+            code, cp = connect(members[round_ % 2], members,
+                               dict(PUSH, **{"dataport.subscription_type": sub}))
+            assert code == RTC.RTC_OK
+            count = len(received)
+            rtsupport.wait_until(lambda: len(received) > count, what="data in round %d" % round_)
+            assert members[1].getPortRef().disconnect(cp.connector_id) == RTC.RTC_OK
+    finally:
+        stop.set()
+        worker.join(10)
+    assert errors == []
+    assert received == sorted(received)
+    assert inport._active == () and outport._out == ((), False, False)
+
+
 # ---- buffers ----------------------------------------------------------------------------------
 
 def test_buffer_is_fifo_and_overwrites_the_oldest(ports):
