@@ -355,8 +355,11 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 ec.finalize()
             except Exception:
                 _log.exception("%s: finalising its execution context failed", self.getInstanceName())
-        orb.deactivate(self._sdo_config)
-        orb.deactivate(self)
+        for servant in (self._sdo_config, self):
+            try:
+                orb.deactivate(servant)
+            except Exception:       # e.g. the ORB already shut down
+                _log.exception("%s: deactivating its servants failed", self.getInstanceName())
         notify = getattr(self._manager, "notifyFinalized", None)
         if notify is not None:
             try:
