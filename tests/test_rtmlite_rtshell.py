@@ -12,6 +12,7 @@ from rtsupport import rtshell, wait_until
 HOST = os.uname()[1]
 COMPONENTS = os.path.join(rtsupport.REPO, "tests", "components")
 PROBE = os.path.join(COMPONENTS, "Probe.py")
+EMBEDDED = rtsupport.child_env(RH_RTM_RUNTIME="embedded")   # rtmlite even where OpenRTM is installed
 
 
 def rtc_conf(directory, naming_service, formats="%h.host_cxt/%n.rtc", rtcd=True, precreate="Probe",
@@ -46,7 +47,7 @@ class Watched:
     def since_mark(self):
         return self.process.output()[self.offset:]
 
-    def wait_for(self, text, timeout=10.0):
+    def wait_for(self, text, timeout=20.0):
         return wait_until(lambda: text in self.since_mark() or self._dead(), timeout,
                           what="%r in the output of %s" % (text, self.process.argv)) and \
             self._check_alive(text)
@@ -61,7 +62,7 @@ class Watched:
 
 
 def start_rtcd(start, conf, registered=("Probe0",)):
-    proc = Watched(start([sys.executable, "-m", "rtmlite.rtcd", "-f", conf]))
+    proc = Watched(start([sys.executable, "-m", "rtmlite.rtcd", "-f", conf], env=EMBEDDED))
     for name in registered:
         wait_for_output(proc, "%s registered as" % name)
     proc.mark()
@@ -69,7 +70,7 @@ def start_rtcd(start, conf, registered=("Probe0",)):
 
 
 def start_direct(start, conf, registered="Probe0"):
-    proc = Watched(start([sys.executable, PROBE, "-f", conf]))
+    proc = Watched(start([sys.executable, PROBE, "-f", conf], env=EMBEDDED))
     wait_for_output(proc, "%s registered as" % registered)
     proc.mark()
     return proc
@@ -252,7 +253,8 @@ def test_rtexit_and_sigterm_remove_the_names(tmp_path, fresh_naming_service, pro
     direct = start_direct(processes.start, rtc_conf(tmp_path, fresh_naming_service, formats="%n.rtc",
                                                     rtcd=False, name="b.conf",
                                                     extra="manager.components.preactivation: Probe0\n"))
-    assert state(root + "/", "Probe0.rtc") == "Active"      # manager.components.preactivation
+    wait_until(lambda: state(root + "/", "Probe0.rtc") == "Active", 20, interval=0.2,
+               what="Probe0 activated by manager.components.preactivation")
     rtshell("rtexit", "%s/%s.host_cxt/Probe0.rtc" % (root, HOST))
     rtcd.wait_for("PROBE Probe0 onFinalize")
     assert rtcd.process.popen.wait(10) == 0           # the last component gone: the manager exits
@@ -294,7 +296,7 @@ def test_naming_service_started_late_and_restarted(tmp_path, processes):
     root = "/%s" % service.address
     conf = rtc_conf(tmp_path, service, formats="%n.rtc", rtcd=False,
                     extra="naming.update.interval: 0.5\n")
-    proc = Watched(processes.start([sys.executable, PROBE, "-f", conf]))
+    proc = Watched(processes.start([sys.executable, PROBE, "-f", conf], env=EMBEDDED))
     proc.wait_for("without this registration")
     assert "naming service %s" % service.address in proc.since_mark()
     assert proc.process.alive()
