@@ -83,6 +83,8 @@ def _jointnum(text: str) -> int:
     value = int(text)
     if value < 1:
         raise ValueError("must be >= 1")
+    if value > rh.MAX_JOINTNUM:
+        raise ValueError("must be <= %d" % rh.MAX_JOINTNUM)
     return value
 
 
@@ -122,7 +124,7 @@ PARAMETERS: tuple[Param, ...] = (
           _positive, "maximum opening width; at most the stroke, 0.07 m", "max_width"),
     Param("grip_vel", "double", _logic_default("grip_vel"), "length/s", "0<x", "live",
           _positive, "open/close velocity", "grip_vel"),
-    Param("jointnum", "int", "6", "-", "1<=x", "activation", _jointnum,
+    Param("jointnum", "int", "6", "-", "1<=x<=%d" % rh.MAX_JOINTNUM, "activation", _jointnum,
           "number of arm joints; sets the port lengths", widget="spin"),
     Param("length_unit", "string", "m", "-", "(m,mm)", "activation", _unit,
           "unit of the width on ThPos, the gripper velocity on JointGripVel, GripperStatus "
@@ -311,8 +313,9 @@ class DataPath:
     def take_thpos(self, values, now: float) -> bool:
         """A ThPos sample: copy its angles to ``th`` and its width (m) to ``width``.
 
-        Returns False, counting and (rate-limited) warning, for a wrong length or a
-        value that is not finite; nothing of a dropped sample is used.
+        Returns False, counting and (rate-limited) warning, for a wrong length, a value
+        that is not finite or one beyond rh_hardware's plausible bounds (an angle, the
+        width); nothing of a dropped sample is used.
         """
         n = self.jointnum
         if not self._valid("ThPos", values, n + 1, now, "%d joint angles + width" % n):
@@ -338,6 +341,7 @@ class DataPath:
         else:
             try:
                 rh.check_finite(values, port)
+                self._check_plausible(port, values)
                 return True
             except rh.PortDataError as err:
                 problem = str(err)
@@ -345,6 +349,15 @@ class DataPath:
         self._warn[port](now, "%s: dropped a sample: %s; %d dropped since start",
                          port, problem, self.dropped[port])
         return False
+
+    def _check_plausible(self, port: str, values) -> None:
+        """PortDataError for finite values that no working unit or RMRC sends."""
+        n = self.jointnum
+        if port == "ThPos":
+            rh.check_magnitude(values, port, rh.PLAUSIBLE_ANGLE_RAD, n)
+            rh.check_width(values[n] / self._per_metre, port, n)
+        else:
+            rh.check_magnitude(values, port, rh.PLAUSIBLE_JOINT_SPEED_RAD_S)
 
     def step(self, now: float, dt: float, width: float | None) -> None:
         """One cycle: run the logic on ``width`` (None: no new one) and fill joint_grip_vel."""

@@ -7,6 +7,10 @@
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="JointGripVel" rtsExt:visible="true"/>
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="GripperStatus" rtsExt:visible="true"/>
         <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="ComRHHandWrap"/>
+        <rts:ConfigurationSets rts:id="default">
+            <rts:ConfigurationData rts:name="jointvel_timeout" rts:data="0.5"/>
+            <rts:ConfigurationData rts:name="width_timeout" rts:data="0.5"/>
+        </rts:ConfigurationSets>
         <rts:ExecutionContexts xsi:type="rtsExt:execution_context_ext" rts:id="0" rts:kind="PERIODIC" rts:rate="1000.0"/>
         <rtsExt:Location rtsExt:x="0" rtsExt:y="0" rtsExt:height="0" rtsExt:width="0" rtsExt:direction="down"/>
     </rts:Components>
@@ -14,6 +18,7 @@
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="JointGripVel" rtsExt:visible="true"/>
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="ThPos" rtsExt:visible="true"/>
         <rts:ConfigurationSets rts:id="default">
+            <rts:ConfigurationData rts:name="command_timeout" rts:data="0.5"/>
             <rts:ConfigurationData rts:name="object_width" rts:data="0.03"/>
             <rts:ConfigurationData rts:name="width" rts:data="0.07"/>
         </rts:ConfigurationSets>
@@ -26,10 +31,10 @@
         <rts:ConfigurationSets rts:id="default">
             <rts:ConfigurationData rts:name="pattern" rts:data="sine"/>
         </rts:ConfigurationSets>
-        <rts:ExecutionContexts xsi:type="rtsExt:execution_context_ext" rts:id="0" rts:kind="PERIODIC" rts:rate="1000.0"/>
+        <rts:ExecutionContexts xsi:type="rtsExt:execution_context_ext" rts:id="0" rts:kind="PERIODIC" rts:rate="100.0"/>
         <rtsExt:Location rtsExt:x="0" rtsExt:y="0" rtsExt:height="0" rtsExt:width="0" rtsExt:direction="down"/>
     </rts:Components>
-    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="JointVel_JointVel" rts:name="JointVelJointVel" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="flush">
+    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="JointVel_JointVel" rts:name="JointVelJointVel" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="new">
         <rts:sourceDataPort rts:componentId="RTC:rh-handctrlwrapper:Simulator:RMRCStandIn:1.0.0" rts:instanceName="RMRCStandIn0" xsi:type="rtsExt:target_port_ext" rts:portName="RMRCStandIn0.JointVel">
             <rtsExt:Properties rtsExt:name="COMPONENT_PATH_ID" rtsExt:value="127.0.0.1:2809/RMRCStandIn0.rtc"/>
         </rts:sourceDataPort>
@@ -39,9 +44,9 @@
         <rtsExt:Properties rtsExt:name="dataport.data_type" rtsExt:value="IDL:RTC/TimedDoubleSeq:1.0"/>
         <rtsExt:Properties rtsExt:name="dataport.dataflow_type" rtsExt:value="push"/>
         <rtsExt:Properties rtsExt:name="dataport.interface_type" rtsExt:value="corba_cdr"/>
-        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="flush"/>
+        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="new"/>
     </rts:DataPortConnectors>
-    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="Th_Th" rts:name="ThTh" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="flush">
+    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="Th_Th" rts:name="ThTh" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="new">
         <rts:sourceDataPort rts:componentId="RTC:rh-handctrlwrapper:Manipulator:RH_HandCtrlWrapper:1.0.0" rts:instanceName="RH_HandCtrlWrapper0" xsi:type="rtsExt:target_port_ext" rts:portName="RH_HandCtrlWrapper0.Th">
             <rtsExt:Properties rtsExt:name="COMPONENT_PATH_ID" rtsExt:value="127.0.0.1:2809/RH_HandCtrlWrapper0.rtc"/>
         </rts:sourceDataPort>
@@ -51,9 +56,9 @@
         <rtsExt:Properties rtsExt:name="dataport.data_type" rtsExt:value="IDL:RTC/TimedDoubleSeq:1.0"/>
         <rtsExt:Properties rtsExt:name="dataport.dataflow_type" rtsExt:value="push"/>
         <rtsExt:Properties rtsExt:name="dataport.interface_type" rtsExt:value="corba_cdr"/>
-        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="flush"/>
+        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="new"/>
     </rts:DataPortConnectors>
-    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="ThPos_ThPos" rts:name="ThPosThPos" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="flush">
+    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="ThPos_ThPos" rts:name="ThPosThPos" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="new">
         <rts:sourceDataPort rts:componentId="RTC:rh-handctrlwrapper:Simulator:RHUnitSim:1.0.0" rts:instanceName="RHUnitSim0" xsi:type="rtsExt:target_port_ext" rts:portName="RHUnitSim0.ThPos">
             <rtsExt:Properties rtsExt:name="COMPONENT_PATH_ID" rtsExt:value="127.0.0.1:2809/RHUnitSim0.rtc"/>
         </rts:sourceDataPort>
@@ -63,9 +68,9 @@
         <rtsExt:Properties rtsExt:name="dataport.data_type" rtsExt:value="IDL:RTC/TimedDoubleSeq:1.0"/>
         <rtsExt:Properties rtsExt:name="dataport.dataflow_type" rtsExt:value="push"/>
         <rtsExt:Properties rtsExt:name="dataport.interface_type" rtsExt:value="corba_cdr"/>
-        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="flush"/>
+        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="new"/>
     </rts:DataPortConnectors>
-    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="JointGripVel_JointGripVel" rts:name="JointGripVelJointGripVel" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="flush">
+    <rts:DataPortConnectors xsi:type="rtsExt:dataport_connector_ext" rts:connectorId="JointGripVel_JointGripVel" rts:name="JointGripVelJointGripVel" rts:dataType="IDL:RTC/TimedDoubleSeq:1.0" rts:interfaceType="corba_cdr" rts:dataflowType="push" rts:subscriptionType="new">
         <rts:sourceDataPort rts:componentId="RTC:rh-handctrlwrapper:Manipulator:RH_HandCtrlWrapper:1.0.0" rts:instanceName="RH_HandCtrlWrapper0" xsi:type="rtsExt:target_port_ext" rts:portName="RH_HandCtrlWrapper0.JointGripVel">
             <rtsExt:Properties rtsExt:name="COMPONENT_PATH_ID" rtsExt:value="127.0.0.1:2809/RH_HandCtrlWrapper0.rtc"/>
         </rts:sourceDataPort>
@@ -75,6 +80,6 @@
         <rtsExt:Properties rtsExt:name="dataport.data_type" rtsExt:value="IDL:RTC/TimedDoubleSeq:1.0"/>
         <rtsExt:Properties rtsExt:name="dataport.dataflow_type" rtsExt:value="push"/>
         <rtsExt:Properties rtsExt:name="dataport.interface_type" rtsExt:value="corba_cdr"/>
-        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="flush"/>
+        <rtsExt:Properties rtsExt:name="dataport.subscription_type" rtsExt:value="new"/>
     </rts:DataPortConnectors>
 </rts:RtsProfile>

@@ -131,10 +131,11 @@ def format_status(sample, unit):
     values = list(sample.data) + [0.0] * (5 - len(sample.data))
     mode, cond, width, held, reason = values[:5]
     stamp = time.strftime("%H:%M:%S", time.localtime(sample.tm.sec))
+    ended = int(mode) in (codes.Mode.STANDBY, codes.ERROR)   # while moving: the last motion's
     return "%s.%03d  %-8s %-11s width %s  held %s  reason %s" % (
         stamp, sample.tm.nsec // 1000000, codes.mode_name(mode), codes.condition_name(cond),
         "unknown" if width < 0 else "%.4g %s" % (width, unit),
-        "%.4g %s" % (held, unit) if held else "-", codes.reason_name(reason))
+        "%.4g %s" % (held, unit) if held else "-", codes.reason_name(reason) if ended else "-")
 
 
 def _command(gripper, args, out):
@@ -278,7 +279,18 @@ def _sigterm_as_interrupt():
 
 
 def main(argv=None, orb=None, out=None):
-    """The command; returns the exit status. ``orb`` and ``out`` may be injected."""
+    """The command; returns the exit status. ``orb`` and ``out`` may be injected.
+
+    Run as the command (``argv`` None) the process ends in :func:`rtc.exit_process` once
+    everything is released, so that omniORB cannot abort it during finalization.
+    """
+    status = run(argv, orb, out)
+    if argv is None:
+        rtclib.exit_process(status)
+    return status
+
+
+def run(argv=None, orb=None, out=None):
     out = out or sys.stdout
     parser = build_parser()
     try:

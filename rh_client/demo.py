@@ -18,7 +18,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 from rh_client import codes
@@ -32,41 +31,35 @@ GRASP_TOLERANCE = 0.001   # m
 
 
 class Recorder:
-    """Samples from the taps, stamped on arrival (monotonic, relative to t0)."""
+    """The three streams of the run, each a Samples record: (arrival time, value)."""
 
-    def __init__(self, t0):
+    def __init__(self, t0, jointnum=6):
+        last = (lambda s: s.data[jointnum] if len(s.data) > jointnum else None)
         self.t0 = t0
-        self.lock = threading.Lock()
-        self.streams = {"width": [], "velocity": [], "status": []}
-
-    def sink(self, stream, pick):
-        def put(sample):
-            t = time.monotonic() - self.t0
-            with self.lock:
-                self.streams[stream].append((t, pick(sample.data)))
-        return put
+        self.streams = {"width": rtclib.Samples(last), "velocity": rtclib.Samples(last),
+                        "status": rtclib.Samples(lambda s: tuple(s.data))}
 
     def snapshot(self):
-        with self.lock:
-            return {name: list(rows) for name, rows in self.streams.items()}
+        """{stream: [(t relative to t0, value)]}."""
+        return {name: [(t - self.t0, v) for t, v in samples.rows()]
+                for name, samples in self.streams.items()}
 
 
-def tap_system(orb, system, recorder, jointnum=6):
+def tap_system(orb, system, recorder):
     """Taps on RHUnitSim0.ThPos (width), RH_HandCtrlWrapper0.JointGripVel (gripper
     velocity) and RH_HandCtrlWrapper0.GripperStatus; returns them (close them after)."""
     naming = rtclib.Naming(orb, system.naming)
     _, wrapper = naming.find_component(rhsystem.WRAPPER)
     _, unit = naming.find_component(rhsystem.UNIT)
     periodic = {"dataport.publisher.push_rate": str(TAP_RATE)}
+    streams = recorder.streams
     return [
-        rtclib.Tap(orb, rtclib.find_port(unit, "ThPos"),
-                   recorder.sink("width", lambda d: d[jointnum] if len(d) > jointnum else None),
+        rtclib.Tap(orb, rtclib.find_port(unit, "ThPos"), streams["width"],
                    name="rh_demo_width", subscription="periodic", extra=periodic),
-        rtclib.Tap(orb, rtclib.find_port(wrapper, "JointGripVel"),
-                   recorder.sink("velocity", lambda d: d[jointnum] if len(d) > jointnum else None),
+        rtclib.Tap(orb, rtclib.find_port(wrapper, "JointGripVel"), streams["velocity"],
                    name="rh_demo_velocity", subscription="periodic", extra=periodic),
-        rtclib.Tap(orb, rtclib.find_port(wrapper, "GripperStatus"),
-                   recorder.sink("status", tuple), name="rh_demo_status", subscription="new"),
+        rtclib.Tap(orb, rtclib.find_port(wrapper, "GripperStatus"), streams["status"],
+                   name="rh_demo_status", subscription="new"),
     ]
 
 
@@ -253,6 +246,14 @@ def run(args):
 
 
 def main(argv=None):
+    """The command; run as such (``argv`` None) it ends in rtc.exit_process (see there)."""
+    status = _main(argv)
+    if argv is None:
+        rtclib.exit_process(status)
+    return status
+
+
+def _main(argv):
     parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default=os.path.join("out", "demo"),
                         help="directory for run.csv, run.png and the logs (default %(default)s)")

@@ -1,14 +1,14 @@
 """OpenRTM from the outside, in omniORBpy: find a component in the naming service, get a
 provider's reference through its service port, tap an OutPort, feed an InPort.
 
-Everything is done the way OpenRTM components do it among themselves, so it works
-against any OpenRTM component (C++ 1.x/2.x, Python 2.x, rtmlite): the client takes part
-in each connection with a port of its own (:class:`ClientPort`), the component's port
-publishes its interfaces into the ConnectorProfile (``port.<type>.<instance>`` for a
-service, ``dataport.corba_cdr.inport_ior`` for an InPort) and reads ours
-(``dataport.corba_cdr.inport_ior`` of the client's InPortCdr for an OutPort), and every
-connector is released with ``disconnect`` when done. Should the client die first, the
-component drops the connector by itself: OpenRTM checks the ports of its connectors.
+Everything goes through the component's ports the way OpenRTM components connect among
+themselves, so it works against any OpenRTM component (C++ 1.x/2.x, Python 2.x,
+rtmlite): ``connect`` on the component's port with a ConnectorProfile, whose returned
+properties carry what the port published (``port.<type>.<instance>`` for a service,
+``dataport.corba_cdr.inport_ior`` for an InPort); ``disconnect`` when done. A tap puts
+the IOR of its own InPortCdr servant into the profile, as an InPort would publish it;
+when the tapping process dies the component's next put fails and OpenRTM drops the
+connector by itself.
 
 Nothing here imports the component or the runtime.
 """
@@ -17,13 +17,14 @@ from __future__ import annotations
 import logging
 import os
 import socket
+import sys
 import threading
 import time
 
 import CosNaming
 import omniORB
 from omniORB import CORBA
-from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA
+from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA, SDOPackage
 
 log = logging.getLogger(__name__)
 
@@ -56,10 +57,13 @@ _orb = None
 
 
 def get_orb(extra_args=()):
-    """The process's ORB (created once, loopback endpoint) with its root POA active."""
+    """The process's ORB (created once, loopback endpoint) with its root POA active.
+
+    omniORB has one ORB per process: when other code destroyed it, a new one is made.
+    """
     global _orb
     with _orb_lock:
-        if _orb is None:
+        if _orb is None or omniORB.orb is not _orb:
             _orb = CORBA.ORB_init(["rh_client"] + ORB_ARGS + list(extra_args), CORBA.ORB_ID)
             _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb
@@ -75,6 +79,22 @@ def shutdown_orb():
                 _orb.destroy()
             finally:
                 _orb = None
+
+
+def exit_process(status):
+    """End a command: flush stdio and leave without interpreter finalization.
+
+    omniORB can abort the process ("terminate called without an active exception") when
+    Python finalizes while a peer's call to one of our servants is still being torn down,
+    even after the ORB was destroyed (seen with servants that peers called).
+    Call only after every connection was released and the ORB destroyed.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)
 
 
 def _poa(orb):
@@ -226,12 +246,7 @@ def find_port(rtc, port_name):
 # ---- connections ---------------------------------------------------------------------
 
 def _nv(name, value):
-    return SDOPackage_NameValue(name, CORBA.Any(CORBA.TC_string, value))
-
-
-def SDOPackage_NameValue(name, value):
-    from rtctree.rtc import SDOPackage
-    return SDOPackage.NameValue(name, value)
+    return SDOPackage.NameValue(name, CORBA.Any(CORBA.TC_string, value))
 
 
 def nv_dict(nvlist):
@@ -241,58 +256,6 @@ def nv_dict(nvlist):
         value = nv.value.value()
         out[nv.name] = value if isinstance(value, str) else str(value)
     return out
-
-
-class ClientPort(RTC__POA.PortService):
-    """The client's end of one connection: a PortService that the component's port calls
-    back in notify_connect/notify_disconnect, with ``publish`` adding the client's
-    properties (e.g. its InPortCdr IOR) to the profile."""
-
-    def __init__(self, orb, name, port_type, interfaces=(), publish=None):
-        self._orb = orb
-        self._name = name
-        self._port_type = port_type
-        self._interfaces = list(interfaces)
-        self._publish = publish or {}
-        self.profile = None
-        self.disconnected = threading.Event()
-        self.ref = _activate(orb, self)
-
-    def get_port_profile(self):
-        return RTC.PortProfile(self._name, self._interfaces, self.ref, [], None,
-                               [_nv("port.port_type", self._port_type)])
-
-    def get_connector_profiles(self):
-        return [self.profile] if self.profile is not None else []
-
-    def get_connector_profile(self, connector_id):
-        if self.profile is not None and self.profile.connector_id == connector_id:
-            return self.profile
-        return RTC.ConnectorProfile("", "", [], [])
-
-    def connect(self, connector_profile):
-        return RTC.BAD_PARAMETER, connector_profile
-
-    def disconnect(self, connector_id):
-        return RTC.RTC_OK
-
-    def disconnect_all(self):
-        return RTC.RTC_OK
-
-    def notify_connect(self, connector_profile):
-        props = nv_dict(connector_profile.properties)
-        for key, value in self._publish.items():
-            if key not in props:
-                connector_profile.properties.append(_nv(key, value))
-        self.profile = connector_profile
-        return RTC.RTC_OK, connector_profile
-
-    def notify_disconnect(self, connector_id):
-        self.disconnected.set()
-        return RTC.RTC_OK
-
-    def close(self):
-        _deactivate(self._orb, self)
 
 
 def _activate(orb, servant):
@@ -310,22 +273,26 @@ def _deactivate(orb, servant):
 
 
 class Connection:
-    """One connector between a component port and a ClientPort; ``close()`` releases it."""
+    """One connector on a component's port; ``close()`` releases it.
 
-    def __init__(self, orb, port, name, properties, client_port):
+    The connector lists only the component's port: OpenRTM (every version) runs its
+    notify_connect chain on it alone, so it publishes its interfaces (a provider's IOR,
+    an InPort's InPortCdr) into the returned profile and subscribes to what we put in
+    (a tap's InPortCdr). No callback comes to us, so there is nothing of ours that a
+    slow or dying client could leave half-done in the component.
+    """
+
+    def __init__(self, port, name, properties):
         self.port = port
-        self.client_port = client_port
         nvs = [_nv(k, v) for k, v in properties.items()]
-        profile = RTC.ConnectorProfile(name, "", [port, client_port.ref], nvs)
+        profile = RTC.ConnectorProfile(name, "", [port], nvs)
         try:
             ret, profile = port.connect(profile)
         except CORBA.Exception as err:
-            client_port.close()
             if is_not_active(err):
                 raise NotActiveError("the component's port is gone: %s" % describe(err)) from err
             raise ConnectError("connect failed: %s" % describe(err)) from err
         if ret != RTC.RTC_OK:
-            client_port.close()
             raise ConnectError("the port refused the connection: %s" % ret)
         self.id = profile.connector_id
         self.properties = nv_dict(profile.properties)
@@ -340,7 +307,6 @@ class Connection:
             self.port.disconnect(self.id)
         except CORBA.Exception as err:
             log.debug("disconnect %s: %s", self.id, describe(err))
-        self.client_port.close()
 
     def __enter__(self):
         return self
@@ -353,9 +319,7 @@ def connect_service(orb, port, type_name, instance_name, name="rh_client"):
     """(Connection, provider object) of the provider ``type_name``/``instance_name`` on a
     service port; the object is the IOR the port published (``port.<type>.<instance>``,
     the form every OpenRTM version writes)."""
-    iface = RTC.PortInterfaceProfile(instance_name, type_name, RTC.REQUIRED)
-    client = ClientPort(orb, name + ".consumer", "CorbaPort", [iface])
-    conn = Connection(orb, port, name, {"port.port_type": "CorbaPort"}, client)
+    conn = Connection(port, name, {"port.port_type": "CorbaPort"})
     key = "port.%s.%s" % (type_name, instance_name)
     ior = conn.properties.get(key)
     if not ior or not ior.startswith("IOR:"):
@@ -364,6 +328,51 @@ def connect_service(orb, port, type_name, instance_name, name="rh_client"):
         raise ConnectError("the port publishes no %s (it offers %s)" % (
             key, ", ".join(offered) or "nothing"))
     return conn, orb.string_to_object(ior)
+
+
+class Samples:
+    """A thread-safe record of samples (a Tap's callback): (monotonic time, value) pairs."""
+
+    def __init__(self, pick=None):
+        self._pick = pick or (lambda sample: (sample.tm.sec, sample.tm.nsec, list(sample.data)))
+        self._cond = threading.Condition()
+        self._rows = []
+
+    def __call__(self, sample):
+        row = (time.monotonic(), self._pick(sample))
+        with self._cond:
+            self._rows.append(row)
+            self._cond.notify_all()
+
+    def rows(self):
+        with self._cond:
+            return list(self._rows)
+
+    def values(self):
+        return [value for _, value in self.rows()]
+
+    def last(self):
+        with self._cond:
+            return self._rows[-1][1] if self._rows else None
+
+    def clear(self):
+        with self._cond:
+            self._rows.clear()
+
+    def wait(self, predicate, timeout=10.0, what="samples"):
+        """Wait until predicate(values) is true; its result. TimeoutError otherwise."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                result = predicate([value for _, value in self._rows])
+                if result:
+                    return result
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError("timed out after %.1f s waiting for %s (%d samples, "
+                                       "last %r)" % (timeout, what, len(self._rows),
+                                                     self._rows[-1][1] if self._rows else None))
+                self._cond.wait(left)
 
 
 def decode(octets, little=True):
@@ -411,15 +420,13 @@ class Tap:
         self._servant = _InPortCdr(callback)
         inport = _activate(orb, self._servant)
         ior = orb.object_to_string(inport)
-        client = ClientPort(orb, name + ".in", "DataInPort",
-                            publish={"dataport.corba_cdr.inport_ior": ior})
         props = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
                  "dataport.subscription_type": subscription, "dataport.data_type": DATA_TYPE,
                  "dataport.serializer.cdr.endian": "little",
                  "dataport.corba_cdr.inport_ior": ior}
         props.update(extra or {})
         try:
-            self.connection = Connection(orb, port, name, props, client)
+            self.connection = Connection(port, name, props)
         except RTCError:
             _deactivate(orb, self._servant)
             raise
@@ -444,11 +451,10 @@ class Injector:
     """Send samples to a component's InPort, as an OutPort would (push, corba_cdr)."""
 
     def __init__(self, orb, port, name="rh_client_injector"):
-        client = ClientPort(orb, name + ".out", "DataOutPort")
         props = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
                  "dataport.subscription_type": "flush", "dataport.data_type": DATA_TYPE,
                  "dataport.serializer.cdr.endian": "little"}
-        self.connection = Connection(orb, port, name, props, client)
+        self.connection = Connection(port, name, props)
         ior = self.connection.properties.get("dataport.corba_cdr.inport_ior", "")
         if not ior.startswith("IOR:"):
             self.connection.close()

@@ -45,8 +45,9 @@ class Member:
     """One component of the system: where its module is, its profile and configuration."""
 
     def __init__(self, module, type_name, category, instance, inports, outports,
-                 svcports=(), config=None, conf_file=None):
+                 svcports=(), config=None, conf_file=None, rate=None):
         self.module, self.type_name, self.category = module, type_name, category
+        self.rate = rate
         self.instance = instance
         self.inports, self.outports, self.svcports = list(inports), list(outports), list(svcports)
         self.config = dict(config or {})
@@ -64,17 +65,29 @@ class Member:
         return spec.origin
 
 
-def members(object_width=0.03, pattern="sine"):
-    """The three components with the demo's configuration (the rest: their defaults)."""
-    return [
+TOLERANT = {WRAPPER: {"width_timeout": "0.5", "jointvel_timeout": "0.5"},
+            UNIT: {"command_timeout": "0.5"}}
+"""Timeouts of the demo system, wider than the defaults (0.1 s): three Python processes
+at 1 kHz on a busy desktop can be descheduled for a few hundred ms, which the defaults,
+meant for the robot, would rightly take for a dead peer."""
+
+
+def members(object_width=0.03, pattern="sine", overrides=None):
+    """The three components with the demo's configuration (the rest: their defaults);
+    ``overrides``: {instance: {parameter: value}} on top."""
+    group = [
         Member("RH_HandCtrlWrapper", "RH_HandCtrlWrapper", "Manipulator", WRAPPER,
                ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus"],
-               ["ComRHHandWrap"], conf_file="RH_HandCtrlWrapper.conf"),
+               ["ComRHHandWrap"], conf_file="RH_HandCtrlWrapper.conf",
+               config=TOLERANT[WRAPPER]),
         Member("rh_sim.RHUnitSim", "RHUnitSim", "Simulator", UNIT, ["JointGripVel"], ["ThPos"],
-               config={"object_width": repr(object_width), "width": "0.07"}),
+               config=dict(TOLERANT[UNIT], object_width=repr(object_width), width="0.07")),
         Member("rh_sim.RMRCStandIn", "RMRCStandIn", "Simulator", RMRC, ["Th"], ["JointVel"],
-               config={"pattern": pattern}),
+               config={"pattern": pattern}, rate=100.0),
     ]
+    for m in group:
+        m.config.update((k, str(v)) for k, v in (overrides or {}).get(m.instance, {}).items())
+    return group
 
 
 # (source instance, port, target instance, port)
@@ -84,8 +97,10 @@ LINKS = [
     (UNIT, "ThPos", WRAPPER, "ThPos"),
     (WRAPPER, "JointGripVel", UNIT, "JointGripVel"),
 ]
-SUBSCRIPTION = "flush"
-"""OpenRTM's own default: each write is delivered in the writer's cycle."""
+SUBSCRIPTION = "new"
+"""Each writer hands its newest sample to a sender thread of the connector and goes on:
+a slow peer can neither block the 1 kHz cycle nor receive stale samples (rtcon's
+default too; OpenRTM's own default, flush, sends in the writer's cycle)."""
 
 
 def system_profile(naming=DEFAULT_NAMING, group=None, rate=1000.0):
@@ -114,8 +129,8 @@ def system_profile(naming=DEFAULT_NAMING, group=None, rate=1000.0):
                 conf.configuration_data.append(
                     rtsprofile.config_set.ConfigurationData(name=name, data=m.config[name]))
             comp.configuration_sets.append(conf)
-        comp.execution_contexts.append(
-            rtsprofile.exec_context.ExecutionContext(id="0", kind="PERIODIC", rate=rate))
+        comp.execution_contexts.append(rtsprofile.exec_context.ExecutionContext(
+            id="0", kind="PERIODIC", rate=m.rate or rate))
         profile.components.append(comp)
     for src, sport, dst, dport in LINKS:
         source = rtsprofile.targets.TargetPort(by_instance[src].id, src, "%s.%s" % (src, sport))
@@ -290,7 +305,7 @@ class System:
         lines = ["corba.nameservers: %s" % self.naming, "corba.endpoints: 127.0.0.1:",
                  "naming.formats: %s" % self.naming_format, "logger.enable: YES",
                  "logger.file_name: stdout", "logger.log_level: INFO",
-                 "exec_cxt.periodic.rate: %g" % self.rate,
+                 "exec_cxt.periodic.rate: %g" % (member.rate or self.rate),
                  "manager.modules.load_path: %s" % os.path.dirname(path),
                  "manager.modules.preload: %s" % os.path.basename(path),
                  "manager.components.precreate: %s" % member.type_name]
