@@ -145,14 +145,6 @@ class NamingManager:
         self._down = set()                    # addresses whose last operation failed
         self._lock = threading.RLock()
 
-    @property
-    def addresses(self):
-        return [server.address for server in self._servers]
-
-    def names(self):
-        with self._lock:
-            return list(self._bound)
-
     def bind(self, path, obj):
         """Bind path at every naming service; return the addresses where it succeeded."""
         to_name(path)
