@@ -1,6 +1,8 @@
 """The benchmark cases, each with real processes on loopback.
 
 - ``bare``: the bare absolute-deadline loop (:mod:`bench.bareloop`), the baseline;
+- ``floor``: bare omniORBpy puts between two processes (:mod:`bench.floor`): the CPU any
+  runtime on omniORBpy pays per data-port sample here;
 - ``main``: the unmodified component (``python RH_HandCtrlWrapper.py -f rtc.conf``) with
   the peer (:mod:`bench.peer`) on all four data ports (flush subscriptions, so every
   cycle's JointGripVel is sent): ThPos->Th and JointVel->JointGripVel latency, CPU and
@@ -19,6 +21,7 @@ import time
 import numpy as np
 
 from bench import profile, stats
+from bench import procs
 from bench.procs import REPO, NamingService, Process, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 
@@ -73,6 +76,44 @@ def bare(settings):
     return {"timing": stats.period_stats(ticks, settings.rate),
             "resources": {"cpu_pct": float(data["cpu_s"] / data["wall_s"] * 100.0)},
             "loadavg_after": list(os.getloadavg())}
+
+
+def floor(settings, calls=2):
+    """bench.floor: CPU per bare omniORBpy put, made and served, at settings.rate x calls."""
+    ior = os.path.join(settings.workdir, "floor.ior")
+    env = env_for("embedded")
+    server = Process([sys.executable, "-m", "bench.floor", "serve", "--ior-file", ior],
+                     env=env, name="floor-serve")
+    try:
+        deadline = time.monotonic() + 30
+        while not os.path.exists(ior):
+            if not server.alive() or time.monotonic() > deadline:
+                raise CaseError("floor server did not start:\n" + server.output()[-2000:])
+            time.sleep(0.05)
+        duration = min(settings.duration, 20.0)
+        time.sleep(0.2)  # the server finishes start-up (its CPU so far is not the calls')
+        server_cpu0 = procs.proc_cpu_s(server.pid)
+        client = Process([sys.executable, "-m", "bench.floor", "call", "--ior-file", ior,
+                          "--rate", str(settings.rate), "--duration", str(2 * duration),
+                          "--calls", str(calls)], env=env, name="floor-call")
+        client.popen.wait(duration * 6 + 30)
+        output = client.output()
+        client.stop()
+        server_cpu = procs.proc_cpu_s(server.pid) - server_cpu0
+    finally:
+        server.stop()
+    try:
+        alone, with_calls, count = output.split()[-3:]
+        alone, with_calls, count = float(alone), float(with_calls), int(count)
+    except ValueError:
+        raise CaseError("floor client failed:\n" + output[-2000:]) from None
+    client_us = (with_calls - alone) / count * 1e6
+    server_us = server_cpu / count * 1e6   # it served nothing else
+    return {"calls_per_s": settings.rate * calls,
+            "loop_alone_cpu_pct": alone / duration * 100.0,
+            "client_cpu_us_per_call": client_us, "server_cpu_us_per_call": server_us,
+            # the component at the nominal rate: 2 puts made (Th, JointGripVel), 2 served
+            "four_ports_cpu_pct": 2 * (client_us + server_us) * settings.rate / 1e4}
 
 
 class Session:

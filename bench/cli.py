@@ -18,7 +18,7 @@ import time
 from bench import cases, machine, report
 from bench.procs import REPO
 
-CASES = ("bare", "main", "cost", "throughput")
+CASES = ("bare", "floor", "main", "cost", "throughput")
 RUNTIMES = ("embedded", "openrtm")
 OPENRTM_CANDIDATES = (sys.executable, "/opt/openrtm-venv/bin/python")
 FULL_DURATION_S = 600.0
@@ -151,6 +151,8 @@ def main(argv=None):
     try:
         if "bare" in args.cases:
             results["bare_loop"] = _run(errors, "bare loop", cases.bare, settings)
+        if "floor" in args.cases:
+            results["orb_floor"] = _run(errors, "omniORBpy put floor", cases.floor, settings)
         for runtime, python in runtimes:
             r = results["runtimes"].setdefault(runtime, {"runs": {}})
             if "main" in args.cases:
@@ -162,8 +164,9 @@ def main(argv=None):
                                        "cost)%s" % (runtime, " + throughput steps" * steps),
                                        cases.instrumented, settings, runtime, python, steps))
         if "bare" in args.cases:
+            again = cases.Settings(**{**vars(settings), "duration": min(settings.duration, 60.0)})
             results["bare_loop_end"] = _run(errors, "bare loop (again, for the load's drift)",
-                                            cases.bare, settings)
+                                            cases.bare, again)
         results["finished"] = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
         results["errors"] = errors
         results["comparison"] = report.comparisons(results)

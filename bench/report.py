@@ -136,7 +136,7 @@ def _fmt(value):
         return "-"
     if abs(value) < 5e-4:
         return "0"
-    if abs(value) >= 1000:
+    if abs(value) >= 100:
         return "%.0f" % value
     return "%.3g" % value
 
@@ -177,6 +177,12 @@ def details(results):
         lines.append("bare loop at the start / end: period p99 %s / %s ms, p99.9 %s / %s ms" % (
             _fmt(get(start, "timing.period_ms.p99")), _fmt(get(end, "timing.period_ms.p99")),
             _fmt(get(start, "timing.period_ms.p99_9")), _fmt(get(end, "timing.period_ms.p99_9"))))
+    fl = results.get("orb_floor", {})
+    if "four_ports_cpu_pct" in fl:
+        lines.append("omniORBpy floor: %s us CPU per put made, %s us per put served; four ports "
+                     "at the nominal rate: %s %% of a core before any runtime work" % (
+                         _fmt(fl["client_cpu_us_per_call"]), _fmt(fl["server_cpu_us_per_call"]),
+                         _fmt(fl["four_ports_cpu_pct"])))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

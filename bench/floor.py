@@ -1,0 +1,92 @@
+"""The floor under a port's CPU cost: bare omniORBpy ``InPortCdr.put`` calls between two
+processes on loopback, no runtime, no component.
+
+A server process holds one ``OpenRTM::InPortCdr`` servant whose ``put`` returns PORT_OK
+at once; a client process runs a loop on absolute deadlines, first alone, then calling
+``put`` ``--calls`` times per cycle with a TimedDoubleSeq-sized payload (the difference
+is the calls' cost). The CPU of each process per call is what any Python
+runtime on omniORBpy pays per data-port sample on this machine, before doing anything
+of its own -- the component at 1 kHz with four connected ports pays it four times a
+cycle (two calls made, two served).
+
+    python -m bench.floor serve --ior-file FILE
+    python -m bench.floor call --ior-file FILE --rate 1000 --duration 10 --calls 2
+"""
+import argparse
+import os
+import sys
+import time
+
+from omniORB import CORBA
+from rtctree.rtc import OpenRTM, OpenRTM__POA
+
+ORB_ARGS = ["-ORBendPoint", "giop:tcp:127.0.0.1:"]
+PAYLOAD = bytes(80)   # a TimedDoubleSeq of 7 doubles is 8 + 4 + 56 = 68 bytes, padded
+
+
+class _Sink(OpenRTM__POA.InPortCdr):
+    def put(self, data):
+        return OpenRTM.PORT_OK
+
+
+def serve(ior_file):
+    orb = CORBA.ORB_init(["floor"] + ORB_ARGS, CORBA.ORB_ID)
+    poa = orb.resolve_initial_references("RootPOA")
+    poa._get_the_POAManager().activate()
+    ref = poa.servant_to_reference(_Sink())
+    with open(ior_file + ".tmp", "w", encoding="ascii") as f:
+        f.write(orb.object_to_string(ref))
+    os.replace(ior_file + ".tmp", ior_file)
+    orb.run()
+
+
+def _loop(sink, rate, count, calls):
+    """count cycles on absolute deadlines making `calls` puts each; CPU seconds used."""
+    period = round(1e9 / rate)
+    clock, sleep = time.monotonic_ns, time.sleep
+    cpu0 = time.process_time()
+    deadline = clock()
+    for _ in range(count):
+        for _ in range(calls):
+            sink.put(PAYLOAD)
+        deadline += period
+        delay = deadline - clock()
+        if delay > 0:
+            sleep(delay / 1e9)
+    return time.process_time() - cpu0
+
+
+def call(ior_file, rate, duration, calls):
+    """Print the CPU seconds of the loop alone and with `calls` puts per cycle (half of
+    duration each), and the number of puts made."""
+    orb = CORBA.ORB_init(["floor"] + ORB_ARGS, CORBA.ORB_ID)
+    with open(ior_file, encoding="ascii") as f:
+        sink = orb.string_to_object(f.read())._narrow(OpenRTM.InPortCdr)
+    sink.put(PAYLOAD)  # connect before measuring
+    count = max(1, round(duration * rate / 2))
+    alone = _loop(sink, rate, count, 0)
+    with_calls = _loop(sink, rate, count, calls)
+    print("%f %f %d" % (alone, with_calls, count * calls), flush=True)
+    orb.destroy()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("serve")
+    s.add_argument("--ior-file", required=True)
+    c = sub.add_parser("call")
+    c.add_argument("--ior-file", required=True)
+    c.add_argument("--rate", type=float, default=1000.0)
+    c.add_argument("--duration", type=float, default=10.0)
+    c.add_argument("--calls", type=int, default=2)
+    args = parser.parse_args(argv)
+    if args.command == "serve":
+        serve(args.ior_file)
+    else:
+        call(args.ior_file, args.rate, args.duration, args.calls)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
