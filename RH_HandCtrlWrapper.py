@@ -704,8 +704,15 @@ def RH_HandCtrlWrapperInit(manager):
 
 
 def MyModuleInit(manager):
-    RH_HandCtrlWrapperInit(manager)
-    manager.createComponent(TYPE_NAME)
+    """Standalone start: register and create, unless rtc.conf already does it (preload,
+    precreate), so that ``python RH_HandCtrlWrapper.py -f rtc.conf`` makes one instance."""
+    config = manager.getConfig()
+    if not any(p.getProperty("implementation_id") == TYPE_NAME
+               for p in manager.getFactoryProfiles()):
+        RH_HandCtrlWrapperInit(manager)
+    precreate = config.getProperty("manager.components.precreate").split(",")
+    if TYPE_NAME not in (name.strip().partition("?")[0] for name in precreate):
+        manager.createComponent(TYPE_NAME)
 
 
 def main(argv=None):

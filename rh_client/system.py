@@ -133,6 +133,8 @@ def system_profile(naming=DEFAULT_NAMING, group=None, rate=1000.0):
             id="0", kind="PERIODIC", rate=m.rate or rate))
         profile.components.append(comp)
     for src, sport, dst, dport in LINKS:
+        if src not in by_instance or dst not in by_instance:
+            continue
         source = rtsprofile.targets.TargetPort(by_instance[src].id, src, "%s.%s" % (src, sport))
         target = rtsprofile.targets.TargetPort(by_instance[dst].id, dst, "%s.%s" % (dst, dport))
         source.properties["COMPONENT_PATH_ID"] = "%s/%s.rtc" % (naming, src)

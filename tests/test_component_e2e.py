@@ -1,0 +1,306 @@
+"""RH_HandCtrlWrapper end to end: real rtcd processes, a real omniNames, rtshell, the
+simulated RH unit and the RMRC stand-in, observed through taps on the ports and driven
+through com_tool_ctrl, the way a user's tools would."""
+import math
+import os
+import sys
+import time
+
+import pytest
+
+import rtsupport
+from rh_client import cli
+from rh_client import codes
+from rh_client import rtc as rtclib
+from rh_client import system as rhsystem
+from rtctree.rtc import OpenRTM
+
+N = 6
+WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
+GRIP_VEL, MAX_WIDTH, OBJECT = 0.01, 0.07, 0.03
+STALL_TIME = 0.2
+SLACK = 0.35   # s: polling and scheduling on a busy machine
+
+
+@pytest.fixture(scope="module")
+def orb():
+    return rtclib.get_orb()
+
+
+def start(naming_service, tmp_path, object_width=OBJECT, pattern="zero", overrides=None,
+          only=None, **kwargs):
+    group = rhsystem.members(object_width=object_width, pattern=pattern, overrides=overrides)
+    if only:
+        group = [m for m in group if m.instance in only]
+    return rhsystem.System(workdir=str(tmp_path), naming=naming_service.address,
+                           start_naming=False, group=group, **kwargs).start()
+
+
+@pytest.fixture
+def running(request, naming_service, tmp_path):
+    """The whole system; parametrize indirectly with start()'s keyword arguments."""
+    system = start(naming_service, tmp_path, **getattr(request, "param", {}))
+    yield system
+    system.stop()
+
+
+def component(orb, system, instance):
+    return rtclib.Naming(orb, system.naming).find_component(instance)[1]
+
+
+def tap(orb, system, instance, port, samples=None, subscription="new"):
+    samples = samples or rtclib.Samples()
+    return rtclib.Tap(orb, rtclib.find_port(component(orb, system, instance), port), samples,
+                      subscription=subscription), samples
+
+
+def service(orb, system):
+    return cli.Gripper(orb, system.naming, WRAPPER)
+
+
+def wait_standby(gripper, timeout=15.0):
+    """Seconds until get_mode answers STANDBY."""
+    start_time = time.monotonic()
+    rtsupport.wait_until(lambda: gripper.call("get_mode") == codes.Mode.STANDBY, timeout,
+                         interval=0.005, what="STANDBY")
+    return time.monotonic() - start_time
+
+
+def widths(samples):
+    return [(t, values[2][N]) for t, values in samples.rows()]
+
+
+# ---- the data path --------------------------------------------------------------------
+
+VELOCITIES = [0.01, -0.02, 0.03, -0.04, 0.05, -0.06]
+
+
+@pytest.mark.parametrize("running", [{"pattern": "constant", "overrides": {
+    RMRC: {"velocity": ",".join(map(str, VELOCITIES))}}}], indirect=True)
+def test_joint_velocities_pass_through_and_th_is_thposs_angles(orb, running):
+    jgv_tap, jgv = tap(orb, running, WRAPPER, "JointGripVel")
+    th_tap, th = tap(orb, running, WRAPPER, "Th")
+    thpos_tap, thpos = tap(orb, running, UNIT, "ThPos")
+    try:
+        jgv.wait(lambda v: len(v) >= 50, what="JointGripVel")
+        th.wait(lambda v: len(v) >= 50, what="Th")
+    finally:
+        for t in (jgv_tap, th_tap, thpos_tap):
+            t.close()
+    assert all(values[:N] == VELOCITIES and len(values) == N + 1 for _, _, values in jgv.values())
+    by_stamp = {(sec, nsec): values for sec, nsec, values in thpos.values()}
+    matched = 0
+    for sec, nsec, angles in th.values():
+        assert len(angles) == N
+        if (sec, nsec) in by_stamp:
+            matched += 1
+            assert angles == by_stamp[(sec, nsec)][:N]
+    assert matched >= 5
+    moving = [a for _, _, a in th.values()]
+    assert moving[0] != moving[-1]      # the arm does move under the constant velocities
+
+
+# ---- the gripper against the simulated unit --------------------------------------------
+
+def test_close_grasps_the_object_and_open_completes(orb, running):
+    status_tap, status = tap(orb, running, WRAPPER, "GripperStatus")
+    gripper = service(orb, running)
+    try:
+        assert gripper.call("get_cond") == codes.Condition.OPEN
+        assert gripper.call("gripper_close") == codes.Result.OK
+        assert gripper.call("get_mode") == codes.Mode.CLOSING
+        closing = wait_standby(gripper)
+        assert gripper.call("get_cond") == codes.Condition.CLOSED
+        grasp = status.wait(lambda v: [s for s in v if s[2][0] == codes.Mode.STANDBY
+                                       and s[2][4] == codes.Reason.OBJECT_GRASPED],
+                            what="the grasp on GripperStatus")[-1][2]
+        assert grasp[2] == pytest.approx(OBJECT, abs=2e-4)   # width
+        assert grasp[3] == pytest.approx(OBJECT, abs=2e-4)   # held width
+        assert gripper.call("gripper_open") == codes.Result.OK
+        opening = wait_standby(gripper)
+        assert gripper.call("get_cond") == codes.Condition.OPEN
+    finally:
+        gripper.close()
+        status_tap.close()
+    expected_close = (MAX_WIDTH - OBJECT) / GRIP_VEL + STALL_TIME
+    expected_open = (MAX_WIDTH - 0.0005 - OBJECT) / GRIP_VEL
+    assert closing == pytest.approx(expected_close, abs=SLACK)
+    assert opening == pytest.approx(expected_open, abs=SLACK)
+
+
+def test_stop_interrupts_and_nothing_moves_after(orb, running):
+    width_tap, width = tap(orb, running, UNIT, "ThPos")
+    jgv_tap, jgv = tap(orb, running, WRAPPER, "JointGripVel")
+    gripper = service(orb, running)
+    try:
+        assert gripper.call("gripper_close") == codes.Result.OK
+        width.wait(lambda v: v and v[-1][2][N] < 0.065, what="the fingers closing")
+        assert gripper.call("gripper_stop") == codes.Result.OK
+        assert gripper.call("get_mode") == codes.Mode.STANDBY
+        assert gripper.call("get_cond") == codes.Condition.INTERRUPTED
+        jgv.clear()
+        jgv.wait(lambda v: len(v) >= 20, what="JointGripVel after the stop")
+        assert all(values[N] == 0.0 for _, _, values in jgv.values())
+        stopped_at = width.last()[2][N]
+        width.clear()
+        width.wait(lambda v: len(v) >= 20, what="ThPos after the stop")
+        assert all(values[N] == pytest.approx(stopped_at, abs=1e-4)
+                   for _, _, values in width.values())
+        assert gripper.call("gripper_stop") == codes.Result.OK     # stop when idle: fine
+    finally:
+        gripper.close()
+        width_tap.close()
+        jgv_tap.close()
+
+
+def closing_speed(orb, system, gripper, seconds=0.6):
+    """Measured closing speed [m/s] from ThPos, over ``seconds`` of free motion."""
+    width_tap, width = tap(orb, system, UNIT, "ThPos")
+    try:
+        assert gripper.call("gripper_close") == codes.Result.OK
+        width.wait(lambda v: v and v[-1][2][N] < MAX_WIDTH - 0.003, what="motion")
+        width.clear()
+        width.wait(lambda v: len(v) >= 2 and stamp(v[-1]) - stamp(v[0]) >= seconds,
+                   what="%.1f s of closing" % seconds)
+        assert gripper.call("gripper_stop") == codes.Result.OK
+    finally:
+        width_tap.close()
+    rows = width.values()
+    return (rows[0][2][N] - rows[-1][2][N]) / (stamp(rows[-1]) - stamp(rows[0]))
+
+
+def stamp(value):
+    """A Samples value's timestamp (the sender's clock) in seconds."""
+    return value[0] + value[1] / 1e9
+
+
+@pytest.mark.parametrize("running", [{"object_width": 0.0}], indirect=True)
+def test_rtconf_grip_vel_changes_the_closing_speed(orb, running):
+    path = running.path_of(WRAPPER)
+    gripper = service(orb, running)
+    try:
+        before = closing_speed(orb, running, gripper)
+        assert gripper.call("gripper_open") == codes.Result.OK
+        wait_standby(gripper)
+        rtsupport.rtshell("rtconf", path, "set", "grip_vel", "0.02")
+        assert "0.02" in rtsupport.rtshell("rtconf", path, "get", "grip_vel").stdout
+        after = closing_speed(orb, running, gripper)
+        refused = rtsupport.rtshell("rtconf", path, "set", "grip_vel", "fast", check=False)
+        assert refused.returncode != 0 and "grip_vel" in refused.stdout + refused.stderr
+        assert gripper.call("gripper_open") == codes.Result.OK
+        wait_standby(gripper)
+        still = closing_speed(orb, running, gripper)
+    finally:
+        gripper.close()
+    assert before == pytest.approx(0.01, rel=0.05)
+    assert after == pytest.approx(0.02, rel=0.05)
+    assert still == pytest.approx(0.02, rel=0.05)
+
+
+@pytest.mark.parametrize("running", [{"pattern": "constant", "overrides": {
+    RMRC: {"velocity": "0.02"}}}], indirect=True)
+def test_deactivation_leaves_zero_velocity_on_the_wire(orb, running):
+    jgv_tap, jgv = tap(orb, running, WRAPPER, "JointGripVel", subscription="flush")
+    status_tap, status = tap(orb, running, WRAPPER, "GripperStatus", subscription="flush")
+    gripper = service(orb, running)
+    try:
+        assert gripper.call("gripper_close") == codes.Result.OK
+        jgv.wait(lambda v: v and v[-1][2][N] < 0 and v[-1][2][0] == 0.02, what="motion")
+        rtsupport.rtshell("rtdeact", running.path_of(WRAPPER))
+        last = jgv.wait(lambda v: v and v[-1][2] == [0.0] * (N + 1) and v[-1],
+                        what="the zero JointGripVel")
+        count = len(jgv.values())
+        final_status = status.wait(lambda v: v and v[-1][2][0] == codes.ERROR and v[-1],
+                                   what="the final status")
+        with pytest.raises(cli.CommandFailed) as err:
+            gripper.call("get_mode")
+        assert err.value.status == cli.EXIT["not_active"]
+    finally:
+        gripper.close()
+        jgv_tap.close()
+        status_tap.close()
+    assert len(jgv.values()) == count          # nothing written after the zeros
+    assert last[2] == [0.0] * (N + 1)
+    assert final_status[2][4] == codes.Reason.DEACTIVATED
+
+
+# ---- bad input ---------------------------------------------------------------------
+
+@pytest.fixture
+def wrapper_alone(naming_service, tmp_path):
+    system = start(naming_service, tmp_path, only=[WRAPPER])
+    yield system
+    system.stop()
+
+
+def test_bad_port_data_is_dropped_counted_and_moves_nothing(orb, wrapper_alone):
+    system = wrapper_alone
+    rtc = component(orb, system, WRAPPER)
+    thpos = rtclib.Injector(orb, rtclib.find_port(rtc, "ThPos"))
+    jointvel = rtclib.Injector(orb, rtclib.find_port(rtc, "JointVel"))
+    jgv_tap, jgv = tap(orb, system, WRAPPER, "JointGripVel")
+    gripper = service(orb, system)
+    try:
+        bad_thpos = [[0.0] * N, [0.0] * (N + 2), [0.0] * N + [math.nan],
+                     [math.inf] + [0.0] * (N - 1) + [0.05]]
+        bad_jointvel = [[0.1] * (N - 1), [math.nan] * N, [0.1] * (N + 1)]
+        for values in bad_thpos:
+            assert thpos.put(values) == OpenRTM.PORT_OK
+        for values in bad_jointvel:
+            assert jointvel.put(values) == OpenRTM.PORT_OK
+        assert thpos.put_raw(b"\x01\x02\x03") == OpenRTM.PORT_ERROR   # not a TimedDoubleSeq
+        jgv.clear()
+        jgv.wait(lambda v: len(v) >= 20, what="JointGripVel")
+        assert all(values == [0.0] * (N + 1) for _, _, values in jgv.values())
+        assert gripper.call("get_cond") == codes.ERROR            # no valid width yet
+        assert gripper.call("gripper_close") == codes.Result.STATE_UNKNOWN
+        assert gripper.call("gripper_open") == codes.Result.STATE_UNKNOWN
+        log = system.children[WRAPPER]
+        rtsupport.wait_until(lambda: "JointVel: dropped" in log.output(), what="the warning")
+        assert "ThPos: dropped a sample" in log.output()
+        # a valid width, then a closing motion whose width turns into NaNs: the watchdog
+        assert thpos.put([0.0] * N + [0.05]) == OpenRTM.PORT_OK
+        rtsupport.wait_until(lambda: gripper.call("get_cond") == codes.Condition.INTERRUPTED,
+                             what="the width taken")
+        assert gripper.call("gripper_close") == codes.Result.OK
+        jgv.wait(lambda v: v and v[-1][2][N] == -GRIP_VEL, what="closing velocity")
+        deadline = time.monotonic() + 5
+        while gripper.call("get_mode") != codes.Mode.STANDBY and time.monotonic() < deadline:
+            thpos.put([0.0] * N + [math.nan])
+        assert gripper.call("get_cond") == codes.Condition.INTERRUPTED
+        jgv.clear()
+        jgv.wait(lambda v: len(v) >= 10, what="JointGripVel after the watchdog")
+        assert all(values[N] == 0.0 for _, _, values in jgv.values())
+        assert rtsupport.rtshell("rtls", "-l", system.path_of(WRAPPER)).stdout.startswith("Active")
+    finally:
+        gripper.close()
+        thpos.close()
+        jointvel.close()
+        jgv_tap.close()
+    assert system.children[WRAPPER].alive()
+
+
+# ---- as a user runs it: rtcd with the committed rtc.conf --------------------------------
+
+@pytest.mark.parametrize("launcher", [["-m", "rtmlite.rtcd"], ["RH_HandCtrlWrapper.py"]],
+                         ids=["rtcd", "standalone"])
+def test_committed_rtc_conf_starts_an_inactive_component(orb, naming_service, processes,
+                                                           launcher):
+    proc = processes.start([sys.executable] + launcher +
+                           ["-f", "rtc.conf", "-o", "corba.nameservers:" + naming_service.address],
+                           name="wrapper")
+    host_cxt = "%s.host_cxt" % os.uname().nodename
+    path = "/%s/%s/%s.rtc" % (naming_service.address, host_cxt, WRAPPER)
+    rtsupport.wait_until(lambda: rtsupport.rtshell("rtls", path, check=False).returncode == 0
+                         or not proc.alive(), 20, what="the component in the naming service")
+    assert proc.alive(), proc.output()
+    listing = rtsupport.rtshell("rtls", "-l", path).stdout
+    assert listing.startswith("Inactive") and "6/0  2/0  3/0  1/0" in listing
+    cat = rtsupport.rtshell("rtcat", "-l", path).stdout
+    for port in ("JointVel", "ThPos", "Th", "JointGripVel", "GripperStatus", "ComRHHandWrap"):
+        assert port in cat
+    assert "Instance name  com_tool_ctrl" in cat and "Type name      com_tool_ctrl" in cat
+    conf = rtsupport.rtshell("rtconf", path, "-l", "list").stdout
+    assert "max_width" in conf and "0.07" in conf and "jointnum" in conf
+    rtsupport.rtshell("rtexit", path)
+    proc.popen.wait(20)
