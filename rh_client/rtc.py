@@ -31,14 +31,14 @@ log = logging.getLogger(__name__)
 DEFAULT_NAMING = "127.0.0.1:2809"
 DATA_TYPE = "IDL:RTC/TimedDoubleSeq:1.0"
 ORB_ARGS = ["-ORBendPoint", "giop:tcp:127.0.0.1:", "-ORBclientCallTimeOutPeriod", "5000"]
-_TC_TIMED_DOUBLE_SEQ = CORBA.TypeCode(CORBA.id(RTC.TimedDoubleSeq))
+_TC_TIMED_DOUBLE_SEQ = RTC._tc_TimedDoubleSeq
 
 
 class RTCError(Exception):
     """Base of this module's errors; ``exit_status`` suggests the command's exit code."""
 
 
-class LookupError_(RTCError, LookupError):
+class NotFoundError(RTCError, LookupError):
     """A naming service, component or port that cannot be found."""
 
 
@@ -150,10 +150,10 @@ class Naming:
             try:
                 root = self._orb.string_to_object(self._url)._narrow(CosNaming.NamingContext)
             except CORBA.Exception as err:
-                raise LookupError_("naming service %s unreachable: %s" % (
+                raise NotFoundError("naming service %s unreachable: %s" % (
                     self.address, describe(err))) from err
             if root is None:
-                raise LookupError_("%s is not a naming service" % self.address)
+                raise NotFoundError("%s is not a naming service" % self.address)
             self._root = root
         return self._root
 
@@ -164,7 +164,7 @@ class Naming:
         except (CosNaming.NamingContext.NotFound, CosNaming.NamingContext.InvalidName):
             return None
         except CORBA.Exception as err:
-            raise LookupError_("naming service %s: %s" % (self.address, describe(err))) from err
+            raise NotFoundError("naming service %s: %s" % (self.address, describe(err))) from err
 
     def list(self, context=None):
         """[(path part "id.kind" or "id", binding type)] of a context (default the root)."""
@@ -172,7 +172,7 @@ class Naming:
         try:
             bindings, iterator = ctx.list(1000)
         except CORBA.Exception as err:
-            raise LookupError_("naming service %s: %s" % (self.address, describe(err))) from err
+            raise NotFoundError("naming service %s: %s" % (self.address, describe(err))) from err
         if iterator is not None:
             iterator.destroy()
         out = []
@@ -187,7 +187,7 @@ class Naming:
         ``%n.rtc`` or ``%h.host_cxt/%n.rtc``, OpenRTM's default) or as a naming path.
 
         With several hosts' contexts holding the name, this host's is taken; otherwise
-        the choice would be a guess, so LookupError_ lists them.
+        the choice would be a guess, so NotFoundError lists them.
         """
         if "/" in name or name.endswith(".rtc"):
             candidates = [name if name.endswith(".rtc") else name + ".rtc"]
@@ -207,19 +207,19 @@ class Naming:
                 if path == candidates[0] or len(found) == 1 and _is_here(path):
                     break
         if not found:
-            raise LookupError_("no component %s in the naming service %s (looked at %s)" % (
+            raise NotFoundError("no component %s in the naming service %s (looked at %s)" % (
                 name, self.address, ", ".join(candidates)))
         if len(found) > 1 and not _is_here(found[0][0]):
-            raise LookupError_("%s is bound on several hosts: %s; give the path" % (
+            raise NotFoundError("%s is bound on several hosts: %s; give the path" % (
                 name, ", ".join(path for path, _ in found)))
         path, obj = found[0]
         try:
             rtc = obj._narrow(RTC.RTObject)
         except CORBA.Exception as err:
-            raise LookupError_("%s at %s does not answer (a stale entry of a stopped "
+            raise NotFoundError("%s at %s does not answer (a stale entry of a stopped "
                                "component?): %s" % (name, path, describe(err))) from err
         if rtc is None:
-            raise LookupError_("%s is not an RT-Component" % path)
+            raise NotFoundError("%s is not an RT-Component" % path)
         return path, rtc
 
 
@@ -235,11 +235,11 @@ def find_port(rtc, port_name):
         ports = rtc.get_ports()
         names = [p.get_port_profile().name for p in ports]
     except CORBA.Exception as err:
-        raise LookupError_("the component does not answer: %s" % describe(err)) from err
+        raise NotFoundError("the component does not answer: %s" % describe(err)) from err
     for port, full in zip(ports, names):
         if full == port_name or full.rpartition(".")[2] == port_name:
             return port
-    raise LookupError_("the component has no port %s (it has %s)" % (
+    raise NotFoundError("the component has no port %s (it has %s)" % (
         port_name, ", ".join(n.rpartition(".")[2] for n in names)))
 
 
