@@ -10,8 +10,10 @@ converts at the port boundary, because the spec says the port lengths "will be c
 to mm".
 
 Assumptions (the spec gives none of these): the joint limits in :data:`RH_JOINTS`, the
-gripper speed limit :data:`GRIPPER_SPEED_LIMIT_M_S`, and the limits of joints beyond J6
-(:func:`joints_for`).
+gripper speed limit :data:`GRIPPER_SPEED_LIMIT_M_S`, the limits of joints beyond J6
+(:func:`joints_for`), the largest arm :data:`MAX_JOINTNUM`, and the bounds of plausible
+port data (:data:`PLAUSIBLE_ANGLE_RAD`, :data:`PLAUSIBLE_JOINT_SPEED_RAD_S`,
+:data:`PLAUSIBLE_WIDTH_MARGIN_M`, see :func:`check_magnitude`, :func:`check_width`).
 
 Adding the real unit later: write a module (say ``rh_rs485.py``) with a
 ``HardwareBackend`` subclass that implements the ``_..._internal`` methods over
@@ -38,7 +40,9 @@ logger = logging.getLogger(__name__)
 __all__ = [
     "BackendError", "BackendNotImplementedError", "GRIP_FORCE_N", "GRIPPER_MAX_WIDTH_M",
     "GRIPPER_SPEED_LIMIT_M_S", "HardwareBackend", "Joint", "LINK_LENGTHS_MM", "LengthUnit",
-    "PortDataError", "RHHardwareError", "RH_JOINTS", "SimulatedUnit", "check_finite",
+    "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD", "PLAUSIBLE_JOINT_SPEED_RAD_S",
+    "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError", "RHHardwareError", "RH_JOINTS",
+    "SimulatedUnit", "check_finite", "check_magnitude", "check_width",
     "join_joint_grip_vel", "join_thpos", "joints_for", "open_backend",
     "split_joint_grip_vel", "split_thpos",
 ]
@@ -98,6 +102,16 @@ GRIPPER_MAX_WIDTH_M = 0.07
 GRIP_FORCE_N = 10.0
 # Assumption (not in the spec): five times the default grip_vel of 0.01 m/s.
 GRIPPER_SPEED_LIMIT_M_S = 0.05
+# Assumption (not in the spec, which only says jointnum >= 1): no arm this component drives
+# has more joints. It bounds what a configuration can make the ports allocate.
+MAX_JOINTNUM = 64
+# Assumptions (not in the spec): bounds of plausible port data. A finite value beyond them
+# cannot come from a working unit (its angles stay within a turn of zero, its width within
+# the stroke) or from a sane RMRC, so it is refused as bad data instead of being passed on
+# to the arm; they are not tuned motion limits.
+PLAUSIBLE_ANGLE_RAD = 2.0 * math.pi
+PLAUSIBLE_JOINT_SPEED_RAD_S = 2.0 * math.pi
+PLAUSIBLE_WIDTH_MARGIN_M = 0.01
 
 
 def _check_jointnum(jointnum) -> int:
@@ -107,6 +121,8 @@ def _check_jointnum(jointnum) -> int:
     jointnum = operator.index(jointnum)
     if jointnum < 1:
         raise ValueError(f"jointnum must be >= 1, got {jointnum}")
+    if jointnum > MAX_JOINTNUM:
+        raise ValueError(f"jointnum must be <= {MAX_JOINTNUM}, got {jointnum}")
     return jointnum
 
 
@@ -164,6 +180,27 @@ def check_finite(values: Sequence[float], port_name: str) -> None:
             raise PortDataError(f"{port_name}[{index}] is not a number: {value!r}") from None
         if not finite:
             raise PortDataError(f"{port_name}[{index}] is not finite: {value!r}")
+
+
+def check_magnitude(values: Sequence[float], port_name: str, bound: float,
+                    count: int | None = None) -> None:
+    """PortDataError naming the port and the index of the first of the first ``count``
+    values (default all; already known to be finite) whose magnitude exceeds ``bound``."""
+    for index in range(len(values) if count is None else count):
+        value = values[index]
+        if not -bound <= value <= bound:
+            raise PortDataError(f"{port_name}[{index}] = {value!r} is beyond the plausible "
+                                f"+/-{bound:g}")
+
+
+def check_width(width_m: float, port_name: str, index: int,
+                max_width: float = GRIPPER_MAX_WIDTH_M) -> None:
+    """PortDataError unless a measured width [m] lies within the stroke, give or take
+    :data:`PLAUSIBLE_WIDTH_MARGIN_M`."""
+    margin = PLAUSIBLE_WIDTH_MARGIN_M
+    if not -margin <= width_m <= max_width + margin:
+        raise PortDataError(f"{port_name}[{index}]: width {width_m!r} m is outside the "
+                            f"stroke [0, {max_width:g}] m +/- {margin:g} m")
 
 
 def _check_length(values: Sequence[float], expected: int, port_name: str, what: str) -> None:

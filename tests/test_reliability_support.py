@@ -1,0 +1,517 @@
+"""Shared helpers of the reliability tests (``tests/test_reliability_*.py``); no tests here.
+
+Real processes only: each component runs in ``python -m rtmlite.rtcd -f <rtc.conf>`` of its
+own (the way rtcd runs it), registered in an omniNames of the test module's own. The test
+process is the peer, in plain omniORBpy with OpenRTM's IDL (rtctree's stubs): it takes part
+in each connection with a hand-written ``PortService`` of its own, as an OpenRTM port would,
+so nothing of the runtime or of the project's client is between the test and the wire.
+Everything is on 127.0.0.1 and every process is ended by the PID started here.
+"""
+import os
+import re
+import sys
+import threading
+import time
+
+import CosNaming
+import omniORB
+import pytest
+from omniORB import CORBA
+from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
+
+import rtsupport
+from rtsupport import wait_until
+
+REPO = rtsupport.REPO
+EMBEDDED = rtsupport.child_env(RH_RTM_RUNTIME="embedded")
+WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper", "RHUnitSim", "RMRCStandIn"
+MODULES = {  # type name -> (module file, category, component configuration file or None)
+    WRAPPER: (os.path.join(REPO, "RH_HandCtrlWrapper.py"), "Manipulator",
+              os.path.join(REPO, "RH_HandCtrlWrapper.conf")),
+    UNIT: (os.path.join(REPO, "rh_sim", "RHUnitSim.py"), "Simulator", None),
+    RMRC: (os.path.join(REPO, "rh_sim", "RMRCStandIn.py"), "Simulator", None),
+}
+N = 6
+DATA_TYPE = "IDL:RTC/TimedDoubleSeq:1.0"
+_TC = CORBA.TypeCode(CORBA.id(RTC.TimedDoubleSeq))
+ORB_ARGS = ["reliability", "-ORBendPoint", "giop:tcp:127.0.0.1:",
+            "-ORBclientCallTimeOutPeriod", "10000"]
+
+
+# ---- the test process's ORB ---------------------------------------------------------------
+
+_orb = None
+
+
+def orb():
+    """The process's ORB (omniORB has one per process), root POA active."""
+    global _orb
+    if _orb is None or omniORB.orb is not _orb:
+        _orb = CORBA.ORB_init(list(ORB_ARGS), CORBA.ORB_ID)
+        _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
+    return _orb
+
+
+def shutdown_orb():
+    global _orb
+    if _orb is not None and omniORB.orb is _orb:
+        _orb.destroy()
+    _orb = None
+
+
+def _poa():
+    return orb().resolve_initial_references("RootPOA")
+
+
+def activate(servant):
+    poa = _poa()
+    poa.activate_object(servant)
+    return poa.servant_to_reference(servant)
+
+
+def deactivate(servant):
+    try:
+        poa = _poa()
+        poa.deactivate_object(poa.servant_to_id(servant))
+    except Exception:   # already gone with the ORB
+        pass
+
+
+def describe(err):
+    if isinstance(err, CORBA.SystemException):
+        return "%s(%s)" % (type(err).__name__, omniORB.minorCodeToString(err) or err.minor())
+    return repr(err)
+
+
+def nv(name, value):
+    return SDOPackage.NameValue(name, CORBA.Any(CORBA.TC_string, str(value)))
+
+
+def nv_dict(nvlist):
+    return {item.name: item.value.value() for item in nvlist}
+
+
+def encode(values, tm=None):
+    """A TimedDoubleSeq as the little-endian CDR octets a corba_cdr put carries."""
+    if tm is None:
+        now = time.time()
+        tm = RTC.Time(int(now), int((now - int(now)) * 1e9))
+    return omniORB.cdrMarshal(_TC, RTC.TimedDoubleSeq(tm, [float(v) for v in values]), True)
+
+
+# ---- naming -----------------------------------------------------------------------------
+
+def resolve(naming_address, instance):
+    """The RTObject bound as ``<instance>.rtc`` in the naming service, or None."""
+    root = orb().string_to_object("corbaloc:iiop:%s/NameService" % naming_address)
+    root = root._narrow(CosNaming.NamingContext)
+    try:
+        obj = root.resolve([CosNaming.NameComponent(instance, "rtc")])
+    except CosNaming.NamingContext.NotFound:
+        return None
+    return obj._narrow(RTC.RTObject)
+
+
+# ---- our side of a connection -----------------------------------------------------------
+
+class PeerPort(RTC__POA.PortService):
+    """A hand-written port: the component's port calls it in notify_connect (where it adds
+    ``publish`` to the profile, as an InPort publishes its IOR) and notify_disconnect."""
+
+    def __init__(self, name, port_type, interfaces=(), publish=None):
+        self.name = name
+        self.port_type = port_type
+        self.interfaces = list(interfaces)
+        self.publish = dict(publish or {})
+        self.profile = None
+        self.disconnected = threading.Event()
+        self.ref = activate(self)
+
+    def get_port_profile(self):
+        return RTC.PortProfile(self.name, self.interfaces, self.ref, [], None,
+                               [nv("port.port_type", self.port_type)])
+
+    def get_connector_profiles(self):
+        return [self.profile] if self.profile else []
+
+    def get_connector_profile(self, connector_id):
+        return self.profile or RTC.ConnectorProfile("", "", [], [])
+
+    def connect(self, connector_profile):
+        return RTC.BAD_PARAMETER, connector_profile
+
+    def disconnect(self, connector_id):
+        return RTC.RTC_OK
+
+    def disconnect_all(self):
+        return RTC.RTC_OK
+
+    def notify_connect(self, connector_profile):
+        known = nv_dict(connector_profile.properties)
+        for key, value in self.publish.items():
+            if key not in known:
+                connector_profile.properties.append(nv(key, value))
+        self.profile = connector_profile
+        return RTC.RTC_OK, connector_profile
+
+    def notify_disconnect(self, connector_id):
+        self.disconnected.set()
+        return RTC.RTC_OK
+
+
+class Connection:
+    """A connector between a component's port and a PeerPort of ours; close() releases it."""
+
+    def __init__(self, port, peer, properties, name="reliability"):
+        self.port, self.peer = port, peer
+        profile = RTC.ConnectorProfile(name, "", [port, peer.ref],
+                                       [nv(k, v) for k, v in properties.items()])
+        code, profile = port.connect(profile)
+        if code != RTC.RTC_OK:
+            deactivate(peer)
+            raise AssertionError("connect refused: %s" % code)
+        self.id = profile.connector_id
+        self.properties = nv_dict(profile.properties)
+        self.closed = False
+
+    def close(self):
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self.port.disconnect(self.id)
+        except CORBA.Exception:   # the component is gone: nothing to release there
+            pass
+        deactivate(self.peer)
+
+
+def data_properties(subscription="flush", **more):
+    props = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
+             "dataport.subscription_type": subscription, "dataport.data_type": DATA_TYPE,
+             "dataport.serializer.cdr.endian": "little"}
+    props.update(more)
+    return props
+
+
+class Samples(OpenRTM__POA.InPortCdr):
+    """Our InPortCdr: every sample put to it, as (monotonic arrival time, data list)."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._rows = []
+        self.bad = 0
+
+    def put(self, data):
+        try:
+            value = omniORB.cdrUnmarshal(_TC, data, True)
+        except Exception:
+            self.bad += 1
+            return OpenRTM.PORT_ERROR
+        with self._cond:
+            self._rows.append((time.monotonic(), list(value.data)))
+            self._cond.notify_all()
+        return OpenRTM.PORT_OK
+
+    def rows(self):
+        with self._cond:
+            return list(self._rows)
+
+    def values(self):
+        return [data for _, data in self.rows()]
+
+    def last(self):
+        with self._cond:
+            return self._rows[-1][1] if self._rows else None
+
+    def count(self):
+        with self._cond:
+            return len(self._rows)
+
+    def clear(self):
+        with self._cond:
+            self._rows.clear()
+
+    def wait(self, predicate, timeout=10.0, what="samples"):
+        """Wait until predicate(rows) is truthy; its value. AssertionError on timeout."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                result = predicate(self._rows)
+                if result:
+                    return result
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise AssertionError("timed out after %.1f s waiting for %s (%d samples, "
+                                         "last %r)" % (timeout, what, len(self._rows),
+                                                       self._rows[-1] if self._rows else None))
+                self._cond.wait(left)
+
+    def wait_last(self, predicate, timeout=10.0, what="a sample"):
+        """Wait until the newest sample satisfies predicate; (arrival, data) of it."""
+        return self.wait(lambda rows: rows and predicate(rows[-1][1]) and rows[-1], timeout, what)
+
+
+class Tap:
+    """Receive what an OutPort writes, in ``self.samples``."""
+
+    def __init__(self, port, subscription="flush", **more):
+        self.samples = Samples()
+        self._inport = activate(self.samples)
+        ior = orb().object_to_string(self._inport)
+        peer = PeerPort("reliability.tap", "DataInPort",
+                        publish={"dataport.corba_cdr.inport_ior": ior})
+        props = data_properties(subscription, **more)
+        props["dataport.corba_cdr.inport_ior"] = ior
+        self.connection = Connection(port, peer, props, "reliability_tap")
+
+    def close(self):
+        self.connection.close()
+        deactivate(self.samples)
+
+
+class Injector:
+    """Write samples to an InPort as an OutPort would (push, corba_cdr, put per sample)."""
+
+    def __init__(self, port):
+        peer = PeerPort("reliability.out", "DataOutPort")
+        self.connection = Connection(port, peer, data_properties("flush"), "reliability_inject")
+        ior = self.connection.properties["dataport.corba_cdr.inport_ior"]
+        self.inport = orb().string_to_object(ior)._narrow(OpenRTM.InPortCdr)
+
+    def put(self, values):
+        return self.inport.put(encode(values))
+
+    def put_raw(self, octets):
+        return self.inport.put(octets)
+
+    def close(self):
+        self.connection.close()
+
+
+def service(port):
+    """(Connection, com_tool_ctrl object) through a service port (our REQUIRED interface)."""
+    from rh_idl import _GlobalIDL
+    iface = RTC.PortInterfaceProfile("com_tool_ctrl", "com_tool_ctrl", RTC.REQUIRED)
+    peer = PeerPort("reliability.consumer", "CorbaPort", [iface])
+    conn = Connection(port, peer, {"port.port_type": "CorbaPort"}, "reliability_service")
+    ior = conn.properties["port.com_tool_ctrl.com_tool_ctrl"]
+    return conn, orb().string_to_object(ior)._narrow(_GlobalIDL.com_tool_ctrl)
+
+
+def link(out_port, in_port, subscription="flush", **more):
+    """Connect two components' data ports (as rtcon does); the connector id."""
+    profile = RTC.ConnectorProfile("reliability_link", "", [out_port, in_port],
+                                   [nv(k, v) for k, v in data_properties(subscription,
+                                                                         **more).items()])
+    code, profile = out_port.connect(profile)
+    assert code == RTC.RTC_OK, code
+    return profile.connector_id
+
+
+# ---- component processes ------------------------------------------------------------------
+
+def write_conf(directory, naming_address, type_name, rate=1000.0, params=None, extra=(),
+               name=None, log_level="INFO"):
+    """An rtc.conf that preloads and precreates one component; ``params``: its
+    configuration (``conf.default.*``, inline in rtc.conf); ``extra``: more lines."""
+    module, category, conf_file = MODULES[type_name]
+    lines = ["corba.nameservers: %s" % naming_address,
+             "corba.endpoints: 127.0.0.1:",
+             "naming.formats: %n.rtc",
+             "naming.update.interval: 0.5",
+             "logger.file_name: stdout",
+             "logger.log_level: %s" % log_level,
+             "exec_cxt.periodic.rate: %g" % rate,
+             "manager.modules.load_path: %s" % os.path.dirname(module),
+             "manager.modules.preload: %s" % os.path.basename(module),
+             "manager.components.precreate: %s" % type_name]
+    if conf_file:
+        lines.append("%s.%s.config_file: %s" % (category, type_name, conf_file))
+    for key, value in (params or {}).items():
+        lines.append("%s.%s.conf.default.%s: %s" % (category, type_name, key, value))
+    lines += list(extra)
+    path = os.path.join(str(directory), name or "rtc-%s.conf" % type_name)
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    return path
+
+
+class Component:
+    """One component process and its RTObject, EC and ports, seen from the test process.
+
+    ``argv``: the interpreter's arguments before ``-f rtc.conf`` (default: rtmlite's rtcd).
+    """
+
+    def __init__(self, processes, directory, naming, type_name, rate=1000.0, params=None,
+                 extra=(), conf_name=None, argv=("-m", "rtmlite.rtcd"), wait=True):
+        self.type_name = type_name
+        self.instance = type_name + "0"
+        self.naming = naming
+        self.conf = write_conf(directory, naming.address, type_name, rate, params, extra,
+                               conf_name)
+        self.process = processes.start([sys.executable] + list(argv) + ["-f", self.conf],
+                                       env=EMBEDDED, name=type_name)
+        self.offset = 0
+        self.rtc = self.ec = None
+        if wait:
+            self.wait_registered()
+
+    # -- output -------------------------------------------------------------------------
+    def output(self):
+        return self.process.output()
+
+    def mark(self):
+        """Start a new window of output for since_mark(), wait_for() and count()."""
+        self.offset = len(self.output())
+
+    def since_mark(self):
+        return self.output()[self.offset:]
+
+    def wait_for(self, pattern, timeout=10.0):
+        """Wait until ``pattern`` (a regular expression) appears after the mark; the match."""
+        regex = re.compile(pattern)
+
+        def seen():
+            match = regex.search(self.since_mark())
+            if match is None and not self.process.alive():
+                raise AssertionError("%s ended before printing %r:\n%s" % (
+                    self.instance, pattern, self.output()))
+            return match
+        return wait_until(seen, timeout, what="%r in the output of %s" % (pattern, self.instance))
+
+    def count(self, pattern):
+        return len(re.findall(pattern, self.since_mark()))
+
+    # -- CORBA --------------------------------------------------------------------------
+    def wait_registered(self, timeout=20.0):
+        self.wait_for(r"%s registered as" % self.instance, timeout)
+        self.lookup()
+        return self
+
+    def lookup(self):
+        """(Re)find the component in the naming service."""
+        self.rtc = resolve(self.naming.address, self.instance)
+        assert self.rtc is not None, "%s is not in the naming service" % self.instance
+        self.ec = self.rtc.get_owned_contexts()[0]
+        return self.rtc
+
+    def state(self):
+        return self.ec.get_component_state(self.rtc)
+
+    def activate(self):
+        return self.ec.activate_component(self.rtc)
+
+    def deactivate(self):
+        return self.ec.deactivate_component(self.rtc)
+
+    def reset(self):
+        return self.ec.reset_component(self.rtc)
+
+    def port(self, name):
+        for port in self.rtc.get_ports():
+            if port.get_port_profile().name == "%s.%s" % (self.instance, name):
+                return port
+        raise AssertionError("%s has no port %s" % (self.instance, name))
+
+    def connector_count(self, port_name):
+        return len(self.port(port_name).get_connector_profiles())
+
+    def ec_stats(self):
+        """The EC's ``stats.*`` profile properties (rtmlite) as floats."""
+        props = nv_dict(self.ec.get_profile().properties)
+        return {k[len("stats."):]: float(v) for k, v in props.items() if k.startswith("stats.")}
+
+    def configuration(self):
+        return self.rtc.get_configuration()
+
+    def values(self, set_id="default"):
+        """{name: string} of a configuration set."""
+        conf = self.configuration().get_configuration_set(set_id)
+        return nv_dict(conf.configuration_data)
+
+    def set_values(self, values, set_id="default", activate=True):
+        """set_configuration_set_values (strings), then activate the set (as rtconf set)."""
+        conf = self.configuration()
+        result = conf.set_configuration_set_values(SDOPackage.ConfigurationSet(
+            set_id, "", [nv(k, v) for k, v in values.items()]))
+        if activate:
+            conf.activate_configuration_set(set_id)
+        return result
+
+    def proc_counts(self):
+        """(threads, open file descriptors, resident kB) of the process, from /proc."""
+        pid = self.process.pid
+        with open("/proc/%d/status" % pid, encoding="ascii") as f:
+            status = f.read()
+        threads = int(re.search(r"^Threads:\s+(\d+)", status, re.M).group(1))
+        rss = int(re.search(r"^VmRSS:\s+(\d+)", status, re.M).group(1))
+        return threads, len(os.listdir("/proc/%d/fd" % pid)), rss
+
+    def path(self):
+        """The rtshell path of the component."""
+        return "/%s/%s.rtc" % (self.naming.address, self.instance)
+
+
+def thpos(width, angles=0.0, n=N):
+    return [angles] * n + [width]
+
+
+class Feeder:
+    """A background stream of samples into an InPort at about ``rate`` Hz (a sensor, or
+    RMRC), until stop(); ``values`` may be changed while it runs."""
+
+    def __init__(self, port, values, rate=500.0):
+        self.injector = Injector(port)
+        self.values = list(values)
+        self.results = {}
+        self._period = 1.0 / rate
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True, name="feeder")
+        self._thread.start()
+
+    def _run(self):
+        while not self._stop.wait(self._period):
+            try:
+                status = self.injector.put(self.values)
+            except CORBA.Exception as err:
+                status = describe(err)
+            self.results[str(status)] = self.results.get(str(status), 0) + 1
+
+    def stop(self):
+        self._stop.set()
+        self._thread.join(5.0)
+        self.injector.close()
+
+
+# ---- fixtures (import them into a test module by name) -------------------------------------
+
+
+@pytest.fixture(scope="module")
+def client_orb():
+    """The test process's ORB for one module, destroyed after the module's processes."""
+    yield orb()
+    shutdown_orb()
+
+
+@pytest.fixture(scope="module")
+def naming(client_orb):
+    """An omniNames of the module's own: instance names cannot clash with other modules'."""
+    service = rtsupport.NamingService().start()
+    yield service
+    service.stop()
+
+
+@pytest.fixture(scope="module")
+def module_processes(client_orb):
+    """Processes that live for the whole module, stopped (by PID) before its ORB goes."""
+    started = []
+
+    class Starter:
+        def start(self, argv, **kwargs):
+            proc = rtsupport.Process(argv, **kwargs)
+            started.append(proc)
+            return proc
+
+    yield Starter()
+    for proc in reversed(started):
+        proc.stop()
