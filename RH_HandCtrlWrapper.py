@@ -244,7 +244,10 @@ def parse_settings(raw: dict[str, str]) -> Settings:
         gripper = gl.GripperConfig(max_width_limit=rh.GRIPPER_MAX_WIDTH_M, **fields).validated()
     except gl.ConfigError as err:
         name = next((p.name for p in PARAMETERS if p.field == err.field), err.field)
-        raise SettingsError(name, str(err)) from None
+        problem = str(err)
+        if problem.startswith(err.field + ": "):     # ConfigError names its field first
+            problem = problem[len(err.field) + 2:]
+        raise SettingsError(name, problem) from None
     return Settings(values["jointnum"], unit, gripper, values["jointvel_timeout"],
                     1.0 / values["status_rate"])
 
