@@ -310,11 +310,48 @@ def link(out_port, in_port, subscription="flush", **more):
 
 # ---- component processes ------------------------------------------------------------------
 
+FAULTY_WRAPPER = r"""
+# rtmlite's rtcd with RH_HandCtrlWrapper patched to fail on request (reliability tests):
+# a ThPos sample whose width is FAULT_WIDTH makes the execution cycle raise (inside
+# onExecute's own guard); while the file named by $RELIABILITY_FAULT_FILE exists,
+# onActivated raises (out of the callback, into the runtime).
+import os, sys
+import RH_HandCtrlWrapper as w
+FAULT_WIDTH = %r
+_take = w.DataPath.take_thpos
+def take_thpos(self, values, now):
+    if len(values) and values[-1] == FAULT_WIDTH:
+        raise RuntimeError("injected fault: ThPos width %%r" %% FAULT_WIDTH)
+    return _take(self, values, now)
+w.DataPath.take_thpos = take_thpos
+_activated = w.RH_HandCtrlWrapper.onActivated
+def onActivated(self, ec_id):
+    if os.path.exists(os.environ.get("RELIABILITY_FAULT_FILE", "")):
+        raise RuntimeError("injected fault in onActivated")
+    return _activated(self, ec_id)
+w.RH_HandCtrlWrapper.onActivated = onActivated
+from rtmlite import rtcd
+sys.exit(rtcd.main(["faulty-rtcd"] + sys.argv[1:]))
+"""
+FAULT_WIDTH = -1234.5
+
+
+def faulty_wrapper_argv():
+    """Interpreter arguments (before ``-f rtc.conf``) of the fault-injecting rtcd; its
+    rtc.conf must preload the module by name (write_conf(..., by_name=True))."""
+    return ("-c", FAULTY_WRAPPER % FAULT_WIDTH)
+
+
 def write_conf(directory, naming_address, type_name, rate=1000.0, params=None, extra=(),
-               name=None, log_level="INFO"):
+               name=None, log_level="INFO", by_name=False):
     """An rtc.conf that preloads and precreates one component; ``params``: its
-    configuration (``conf.default.*``, inline in rtc.conf); ``extra``: more lines."""
+    configuration (``conf.default.*``, inline in rtc.conf); ``extra``: more lines;
+    ``by_name``: preload the module by name from sys.path, not by file (so that a module
+    already imported, and patched, is the one used)."""
     module, category, conf_file = MODULES[type_name]
+    load_path, preload = os.path.dirname(module), os.path.basename(module)
+    if by_name:
+        load_path, preload = str(directory), preload[:-len(".py")]
     lines = ["corba.nameservers: %s" % naming_address,
              "corba.endpoints: 127.0.0.1:",
              "naming.formats: %n.rtc",
@@ -322,8 +359,8 @@ def write_conf(directory, naming_address, type_name, rate=1000.0, params=None, e
              "logger.file_name: stdout",
              "logger.log_level: %s" % log_level,
              "exec_cxt.periodic.rate: %g" % rate,
-             "manager.modules.load_path: %s" % os.path.dirname(module),
-             "manager.modules.preload: %s" % os.path.basename(module),
+             "manager.modules.load_path: %s" % load_path,
+             "manager.modules.preload: %s" % preload,
              "manager.components.precreate: %s" % type_name]
     if conf_file:
         lines.append("%s.%s.config_file: %s" % (category, type_name, conf_file))
@@ -339,18 +376,19 @@ def write_conf(directory, naming_address, type_name, rate=1000.0, params=None, e
 class Component:
     """One component process and its RTObject, EC and ports, seen from the test process.
 
-    ``argv``: the interpreter's arguments before ``-f rtc.conf`` (default: rtmlite's rtcd).
+    The process is rtmlite's rtcd, or (``faulty``) the fault-injecting one, FAULTY_WRAPPER.
     """
 
     def __init__(self, processes, directory, naming, type_name, rate=1000.0, params=None,
-                 extra=(), conf_name=None, argv=("-m", "rtmlite.rtcd"), wait=True):
+                 extra=(), conf_name=None, faulty=False, env=None, wait=True):
         self.type_name = type_name
         self.instance = type_name + "0"
         self.naming = naming
         self.conf = write_conf(directory, naming.address, type_name, rate, params, extra,
-                               conf_name)
+                               conf_name, by_name=faulty)
+        argv = faulty_wrapper_argv() if faulty else ("-m", "rtmlite.rtcd")
         self.process = processes.start([sys.executable] + list(argv) + ["-f", self.conf],
-                                       env=EMBEDDED, name=type_name)
+                                       env=dict(EMBEDDED, **(env or {})), name=type_name)
         self.offset = 0
         self.rtc = self.ec = None
         if wait:
