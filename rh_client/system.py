@@ -386,7 +386,13 @@ class System:
         return self
 
     def stop(self):
-        """rtexit every component (deactivating it), then end what is left by PID."""
+        """Deactivate all (rtstop: nothing is written any more), rtexit every component,
+        then end what is left by PID."""
+        if os.path.exists(self.profile_path) and any(c.alive() for c in self.children.values()):
+            try:
+                self.rtshell("rtstop", self.profile_path, timeout=10, check=False)
+            except Exception:   # naming gone or a component stuck: rtexit / SIGTERM below
+                pass
         for instance, child in self.children.items():
             if child.alive():
                 try:
