@@ -292,3 +292,24 @@ def test_no_input_crashes_the_path_or_reaches_the_output_unchecked(cycles):
         out = path.joint_grip_vel
         assert len(out) == N + 1 and all(math.isfinite(v) for v in out)
         assert all(math.isfinite(v) for v in path.status)
+
+
+@pytest.mark.parametrize("leave", ["onDeactivated", "onAborting", "onError", "onFinalize"])
+def test_leaving_active_stops_the_gripper_and_writes_zeros_once(component, leave):
+    writes = []
+    component._jgv_out.write = lambda *a: writes.append(list(component._d_jgv.data)) or True
+    component._status_out.write = lambda *a: True
+    assert component.onActivated(0) == w.RTC.RTC_OK
+    path = component._path
+    path.take_thpos([0.0] * N + [0.05], 0.0)
+    path.step(0.0, DT, path.width)
+    assert component._logic.close() == gl.Result.OK
+    path.take_jointvel([0.3] * N, 0.0)
+    path.step(0.0, DT, None)
+    assert path.joint_grip_vel == [0.3] * N + [-0.01]
+    callback = getattr(component, leave)
+    assert (callback() if leave == "onFinalize" else callback(0)) == w.RTC.RTC_OK
+    component.onError(0)                         # ERROR's per-tick callback: nothing more
+    assert writes == [[0.0] * (N + 1)]
+    assert component._logic.get_mode() == gl.ERROR
+    assert component._logic.status().reason == gl.Reason.DEACTIVATED
