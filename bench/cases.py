@@ -53,29 +53,49 @@ class Settings:
     jointnum: int = 6
     sample_interval: float = 1.0    # s between /proc samples
     profile_s: float = 0.0          # s of py-spy after the main window (0: none)
+    subscription: str = "flush"     # of all four connections
+    peer: bool = True               # False: no peer, no port connected (diagnostic)
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
 
 
-def bare(settings):
-    """The baseline loop in its own process for settings.duration at settings.rate."""
-    out = os.path.join(settings.workdir, "bare.npz")
-    proc = Process([sys.executable, "-m", "bench.bareloop", "--rate", str(settings.rate),
-                    "--duration", str(settings.duration + settings.warmup), "--out", out],
-                   env=env_for("embedded"), name="bare")
+def _bare_run(settings, rate, duration, name):
+    """Tick times of one bare-loop process (warm-up included)."""
+    out = os.path.join(settings.workdir, name + ".npz")
+    proc = Process([sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
+                    "--duration", str(duration), "--out", out],
+                   env=env_for("embedded"), name=name)
     try:
-        proc.popen.wait(settings.duration * 3 + 60)
+        proc.popen.wait(duration * 3 + 60)
     finally:
         proc.stop()
     if proc.popen.returncode != 0:
         raise CaseError("bare loop failed:\n" + proc.output()[-2000:])
-    data = np.load(out)
-    ticks = data["ticks"]
+    with np.load(out) as data:
+        return data["ticks"], float(data["cpu_s"]), float(data["wall_s"])
+
+
+def bare(settings, throughput=False):
+    """The baseline loop in its own process for settings.duration at settings.rate; with
+    throughput, also at each throughput rate for settings.step_duration (the machine's
+    limit for the throughput criterion)."""
+    ticks, cpu_s, wall_s = _bare_run(settings, settings.rate, settings.duration + settings.warmup,
+                                     "bare")
     ticks = ticks[ticks >= ticks[0] + int(settings.warmup * 1e9)]
-    return {"timing": stats.period_stats(ticks, settings.rate),
-            "resources": {"cpu_pct": float(data["cpu_s"] / data["wall_s"] * 100.0)},
-            "loadavg_after": list(os.getloadavg())}
+    result = {"timing": stats.period_stats(ticks, settings.rate),
+              "resources": {"cpu_pct": cpu_s / wall_s * 100.0},
+              "loadavg_after": list(os.getloadavg())}
+    if throughput:
+        windows, all_ticks = [], []
+        for rate in settings.throughput_rates:
+            ticks, _, _ = _bare_run(settings, rate, settings.step_duration + SETTLE_S,
+                                    "bare-%g" % rate)
+            ticks = ticks[ticks >= ticks[0] + int(SETTLE_S * 1e9)]
+            windows.append((rate, int(ticks[0]), int(ticks[-1]) + 1))
+            all_ticks.append(ticks)
+        result["throughput"] = throughput_result(np.concatenate(all_ticks), windows)
+    return result
 
 
 def floor(settings, calls=2):
@@ -141,9 +161,9 @@ class Session:
                                    component=False)
         comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"),
                                    self.naming.address, s.rate)
-        self.peer = self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf,
-                                 "--out", self.peer_out, "--jointnum", str(s.jointnum)],
-                                env_for("embedded"), "peer")
+        if s.peer:
+            self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf, "--out",
+                         self.peer_out, "--jointnum", str(s.jointnum)], env_for("embedded"), "peer")
         if self.host_out:
             argv = [self.python, "-m", "bench.host", "--component", COMPONENT_FILE,
                     "--class", COMPONENT_CLASS, "--capacity", str(self.host_capacity),
@@ -153,10 +173,13 @@ class Session:
         self.comp = self._start(argv, env_for(self.runtime), "comp")
         try:
             self.link = Link(self.naming.address)
-            refs = {"peer": self.link.resolve(PEER), "comp": self.link.resolve(INSTANCE)}
-            for writer, out_port, reader, in_port in CONNECTIONS:
-                self.link.connect(refs[writer], out_port, refs[reader], in_port)
-            self.link.activate(refs["peer"])
+            refs = {"comp": self.link.resolve(INSTANCE)}
+            if s.peer:
+                refs["peer"] = self.link.resolve(PEER)
+                for writer, out_port, reader, in_port in CONNECTIONS:
+                    self.link.connect(refs[writer], out_port, refs[reader], in_port,
+                                      s.subscription)
+                self.link.activate(refs["peer"])
             self.link.activate(refs["comp"])
         except LinkError as err:
             raise CaseError("%s: %s\n%s" % (self.tag, err, self.outputs())) from err
@@ -234,10 +257,15 @@ def main(settings, runtime, python):
         time.sleep(settings.warmup)
         session.check_alive()
         names = profile.thread_names(session.comp.pid)
+        peer = ProcSampler(session.procs[0].pid, settings.duration) if settings.peer else None
         with ProcSampler(session.comp.pid, settings.sample_interval, names) as sampler:
+            if peer is not None:
+                peer.__enter__()
             start = time.time_ns()
             time.sleep(settings.duration)
             end = time.time_ns()
+            if peer is not None:
+                peer.__exit__(None, None, None)
         session.check_alive()
         profiled = None
         if settings.profile_s > 0:
@@ -245,9 +273,13 @@ def main(settings, runtime, python):
             if profile.record(session.comp.pid, settings.profile_s, raw):
                 profiled = profile.summarize(raw, settings.profile_s, profile.RATE)
     rec = session.recordings
-    if rec is None:
+    if rec is not None:
+        result = analyse_window(rec, start, end, settings.rate)
+        result["peer_rejected_samples"] = int(rec["bad"].sum())
+    elif settings.peer:
         raise CaseError("%s: the peer wrote no recordings\n%s" % (session.tag, session.outputs()))
-    result = analyse_window(rec, start, end, settings.rate)
+    else:
+        result = {}
     resources = sampler.result()
     if "series" in resources:
         series = resources.pop("series")
@@ -255,8 +287,9 @@ def main(settings, runtime, python):
         resources["rss_growth_kib"] = float(series["rss_kib"][-1] - series["rss_kib"][0])
         resources["rss_series_kib"] = series["rss_kib"]
     result["resources"] = resources
+    if peer is not None:
+        result["peer_cpu_pct"] = peer.result().get("cpu_pct")
     result["loadavg_after"] = list(os.getloadavg())
-    result["peer_rejected_samples"] = int(rec["bad"].sum())
     if profiled is not None:
         result["profile"] = profiled
     return result
@@ -318,10 +351,10 @@ def cost_result(window, rate):
 
 
 def throughput_result(starts, windows, limit_pct=10.0):
-    """Per step: achieved rate and p99 period error of the EC's ticks; the limit is the
-    highest rate of the unbroken run of passing steps from the lowest one (None if the
-    lowest fails)."""
-    steps, limit = [], None
+    """Per step: achieved rate and p99 period error of the ticks; the limit is the highest
+    rate that passes, ``limit_contiguous_hz`` the highest of the unbroken run of passing
+    steps from the lowest (None when none passes)."""
+    steps = []
     for rate, w0, w1 in windows:
         timing = stats.period_stats(starts[(starts >= w0) & (starts < w1)], rate)
         ok = "error" not in timing and timing["error_p99_pct"] < limit_pct
@@ -329,12 +362,15 @@ def throughput_result(starts, windows, limit_pct=10.0):
                       **{k: timing.get(k) for k in ("achieved_rate_hz", "error_p99_pct",
                                                     "overrun_pct", "mean_period_error_pct")},
                       "period_p99_ms": timing.get("period_ms", {}).get("p99")})
-        if ok and (limit is not None or rate == windows[0][0]):
-            limit = rate
-        elif not ok:
+    passing = [s["rate_hz"] for s in steps if s["ok"]]
+    contiguous = None
+    for step in steps:
+        if not step["ok"]:
             break
+        contiguous = step["rate_hz"]
     return {"criterion": "p99 |period - nominal| < %g %% of the period" % limit_pct,
-            "steps": steps, "limit_hz": limit}
+            "steps": steps, "limit_hz": max(passing) if passing else None,
+            "limit_contiguous_hz": contiguous}
 
 
 def latency_split(rec, starts):

@@ -49,6 +49,11 @@ def parse_args(argv):
         "%g" % r for r in cases.Settings.throughput_rates), help="Hz, comma list, ascending")
     p.add_argument("--step-duration", type=float, default=5.0,
                    help="seconds per throughput step (default 5)")
+    p.add_argument("--subscription", choices=("flush", "new", "periodic"), default="flush",
+                   help="subscription type of the four connections (default flush: every "
+                        "cycle's sample is sent, synchronously in onExecute)")
+    p.add_argument("--no-peer", action="store_true",
+                   help="diagnostic: no peer, no port connected (the EC and the component alone)")
     p.add_argument("--warmup", type=float, default=1.0,
                    help="seconds after activation before a window (default 1)")
     p.add_argument("--jointnum", type=int, default=6)
@@ -132,7 +137,8 @@ def main(argv=None):
                               throughput_rates=args.throughput_rates,
                               step_duration=args.step_duration, jointnum=args.jointnum,
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
-                              profile_s=args.profile, warmup=args.warmup, workdir=workdir)
+                              profile_s=args.profile, warmup=args.warmup, subscription=args.subscription,
+                              peer=not args.no_peer, workdir=workdir)
     pythons = dict(runtimes)
     results = {
         "schema": 1,
@@ -143,14 +149,16 @@ def main(argv=None):
         "settings": {"rate_hz": args.rate, "duration_s": args.duration,
                      "throughput_rates_hz": list(args.throughput_rates),
                      "step_duration_s": args.step_duration, "jointnum": args.jointnum,
-                     "warmup_s": args.warmup, "cases": args.cases,
+                     "warmup_s": args.warmup, "subscription": args.subscription,
+                     "peer": not args.no_peer, "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},
         "runtimes": {},
     }
     errors = []
     try:
         if "bare" in args.cases:
-            results["bare_loop"] = _run(errors, "bare loop", cases.bare, settings)
+            results["bare_loop"] = _run(errors, "bare loop", cases.bare, settings,
+                                        "throughput" in args.cases)
         if "floor" in args.cases:
             results["orb_floor"] = _run(errors, "omniORBpy put floor", cases.floor, settings)
         for runtime, python in runtimes:

@@ -40,7 +40,7 @@ FIGURES = (
     ("resources.rss_growth_kib_per_h", "RSS growth rate (fit)", "KiB/h", "info"),
     ("throughput.limit_hz", "throughput limit", "Hz", "high"),
 )
-BARE_FIGURES = ("timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
+BARE_FIGURES = ("throughput.limit_hz", "timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
                 "timing.period_ms.p50", "timing.period_ms.p99", "timing.period_ms.p99_9",
                 "timing.period_ms.max", "timing.error_p99_pct", "timing.overrun_pct",
                 "resources.cpu_pct")
@@ -177,6 +177,16 @@ def details(results):
         lines.append("bare loop at the start / end: period p99 %s / %s ms, p99.9 %s / %s ms" % (
             _fmt(get(start, "timing.period_ms.p99")), _fmt(get(end, "timing.period_ms.p99")),
             _fmt(get(start, "timing.period_ms.p99_9")), _fmt(get(end, "timing.period_ms.p99_9"))))
+    steps = {}
+    for name, tree in [("bare loop", start)] + list(results.get("runtimes", {}).items()):
+        for step in tree.get("throughput", {}).get("steps", []):
+            steps.setdefault(step["rate_hz"], {})[name] = step
+    if steps:
+        lines.append("throughput steps, p99 |period error| % (achieved Hz): " + "; ".join(
+            "%g Hz: " % rate + ", ".join("%s %s (%s)" % (name, _fmt(s["error_p99_pct"]),
+                                                        _fmt(s["achieved_rate_hz"]))
+                                         for name, s in by_name.items())
+            for rate, by_name in sorted(steps.items())))
     fl = results.get("orb_floor", {})
     if "four_ports_cpu_pct" in fl:
         lines.append("omniORBpy floor: %s us CPU per put made, %s us per put served; four ports "
@@ -187,7 +197,8 @@ def details(results):
         threads = r.get("resources", {}).get("threads", [])
         if threads:
             lines.append("CPU by thread (%s): " % runtime + ", ".join(
-                "%s %s%%" % (t["name"], _fmt(t["cpu_pct"])) for t in threads if t["cpu_pct"] >= 0.05))
+                "%s %s%%" % (t["name"], _fmt(t["cpu_pct"])) for t in threads if t["cpu_pct"] >= 0.05)
+                + ("; the peer process: %s%%" % _fmt(r["peer_cpu_pct"]) if "peer_cpu_pct" in r else ""))
         prof = r.get("profile")
         if prof:
             lines.append("py-spy --gil (%s): GIL held %s%% of a core; top self: %s" % (
