@@ -32,6 +32,7 @@ from omniORB import CORBA
 
 from rh_client import codes
 from rh_client import rtc as rtclib
+from rh_idl import _GlobalIDL
 
 EXIT = {
     "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
@@ -82,7 +83,6 @@ class Gripper:
             raise CommandFailed(EXIT["not_active"], str(err)) from None
         except rtclib.ConnectError as err:
             raise CommandFailed(EXIT["not_found"], "%s: %s" % (port, err)) from None
-        from rh_idl import _GlobalIDL
         self.service = obj._narrow(_GlobalIDL.com_tool_ctrl) if obj is not None else None
         if self.service is None:
             self.connection.close()
@@ -191,8 +191,8 @@ def _final_status(feed, unit, patience=0.5):
             sample = feed.samples.get(timeout=max(0.0, deadline - time.monotonic()))
         except queue.Empty:
             return ""
-        if sample.data and int(sample.data[0]) == codes.Mode.STANDBY and len(sample.data) >= 5:
-            mode, cond, width, held, reason = sample.data[:5]
+        if len(sample.data) >= 5 and int(sample.data[0]) == codes.Mode.STANDBY:
+            width, held, reason = sample.data[2:5]
             text = " (%s, width %.4g %s" % (codes.reason_name(reason), width, unit)
             if held:
                 text += ", holding an object of %.4g %s" % (held, unit)

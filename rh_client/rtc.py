@@ -186,32 +186,29 @@ class Naming:
         """(naming path, RTObject) of a component given as its instance name (bound as
         ``%n.rtc`` or ``%h.host_cxt/%n.rtc``, OpenRTM's default) or as a naming path.
 
-        With several hosts' contexts holding the name, this host's is taken; otherwise
-        the choice would be a guess, so NotFoundError lists them.
+        When the name is bound in several places, stale entries (a killed process's) are
+        skipped, then ``%n.rtc`` wins over host contexts and this host's context over
+        others; a remaining choice would be a guess, so NotFoundError lists them.
         """
         if "/" in name or name.endswith(".rtc"):
-            candidates = [name if name.endswith(".rtc") else name + ".rtc"]
+            found = self._bound([name if name.endswith(".rtc") else name + ".rtc"])
         else:
             leaf = name + ".rtc"
-            candidates = [leaf]
             hosts = [part for part, kind in self.list()
                      if kind == CosNaming.ncontext and part.endswith(".host_cxt")]
-            here = {socket.gethostname(), os.uname().nodename}
-            hosts.sort(key=lambda part: part.rpartition(".")[0] not in here)
-            candidates += ["%s/%s" % (host, leaf) for host in hosts]
-        found = []
-        for path in candidates:
-            obj = self.resolve(path)
-            if obj is not None:
-                found.append((path, obj))
-                if path == candidates[0] or len(found) == 1 and _is_here(path):
-                    break
+            found = self._bound([leaf] + ["%s/%s" % (host, leaf) for host in hosts])
+            if len(found) > 1:
+                found = [f for f in found if _answers(f[1])] or found
+            if len(found) > 1:
+                preferred = [f for f in found if f[0] == leaf] or \
+                            [f for f in found if _is_here(f[0])]
+                if len(preferred) != 1:
+                    raise NotFoundError("%s is bound on several hosts: %s; give the path" % (
+                        name, ", ".join(path for path, _ in found)))
+                found = preferred
         if not found:
-            raise NotFoundError("no component %s in the naming service %s (looked at %s)" % (
-                name, self.address, ", ".join(candidates)))
-        if len(found) > 1 and not _is_here(found[0][0]):
-            raise NotFoundError("%s is bound on several hosts: %s; give the path" % (
-                name, ", ".join(path for path, _ in found)))
+            raise NotFoundError("no component %s in the naming service %s" % (
+                name, self.address))
         path, obj = found[0]
         try:
             rtc = obj._narrow(RTC.RTObject)
@@ -221,6 +218,23 @@ class Naming:
         if rtc is None:
             raise NotFoundError("%s is not an RT-Component" % path)
         return path, rtc
+
+
+    def _bound(self, paths):
+        """[(path, object)] of the paths that are bound."""
+        found = []
+        for path in paths:
+            obj = self.resolve(path)
+            if obj is not None:
+                found.append((path, obj))
+        return found
+
+
+def _answers(obj):
+    try:
+        return not obj._non_existent()
+    except CORBA.Exception:
+        return False
 
 
 def _is_here(path):
