@@ -285,7 +285,7 @@ class System:
         if not self._start_naming:
             raise RuntimeError("no naming service answers at %s" % self.naming)
         port = free_port()
-        logdir = tempfile.mkdtemp(prefix="omninames-", dir=self.workdir)
+        logdir = self._naming_logdir = tempfile.mkdtemp(prefix="omninames-", dir=self.workdir)
         self.naming_process = Child(
             [omninames_binary(), "-start", str(port), "-logdir", logdir,
              "-ORBendPoint", "giop:tcp:127.0.0.1:%d" % port],
@@ -405,6 +405,7 @@ class System:
             self.say("%s ended (exit status %s)" % (instance, status))
         if self.naming_process is not None:
             self.naming_process.stop()
+            shutil.rmtree(self._naming_logdir, ignore_errors=True)
             self.say("omniNames stopped")
 
     def __enter__(self):
