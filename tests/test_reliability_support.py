@@ -496,11 +496,13 @@ def thpos(width, angles=0.0, n=N):
 
 class Feeder:
     """A background stream of samples into an InPort at about ``rate`` Hz (a sensor, or
-    RMRC), until stop(); ``values`` may be changed while it runs."""
+    RMRC), until stop(); ``values`` (a list, or a function of the seconds since the start
+    giving one) may be changed while it runs."""
 
     def __init__(self, port, values, rate=500.0):
         self.injector = Injector(port)
-        self.values = list(values)
+        self.values = values if callable(values) else list(values)
+        self.start = time.monotonic()
         self.results = {}
         self._period = 1.0 / rate
         self._stop = threading.Event()
@@ -509,8 +511,11 @@ class Feeder:
 
     def _run(self):
         while not self._stop.wait(self._period):
+            values = self.values
+            if callable(values):
+                values = values(time.monotonic() - self.start)
             try:
-                status = self.injector.put(self.values)
+                status = self.injector.put(values)
             except CORBA.Exception as err:
                 status = describe(err)
             self.results[str(status)] = self.results.get(str(status), 0) + 1
