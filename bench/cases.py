@@ -350,10 +350,11 @@ def cost_result(window, rate):
             "rest_ms": stats.summary_ms(window["costs"] - window["writes"] - window["reads"])}
 
 
-def throughput_result(starts, windows, limit_pct=10.0):
-    """Per step: achieved rate and p99 period error of the ticks; the limit is the highest
-    rate that passes, ``limit_contiguous_hz`` the highest of the unbroken run of passing
-    steps from the lowest (None when none passes)."""
+def throughput_result(starts, windows, limit_pct=10.0, kept_pct=99.0):
+    """Per step: achieved rate and p99 period error of the ticks; the limit (the issue's
+    criterion) is the highest rate that passes, ``limit_contiguous_hz`` the highest of the
+    unbroken run of passing steps from the lowest (None when none passes);
+    ``rate_kept_hz`` the highest rate still delivered at >= kept_pct % of its cycles."""
     steps = []
     for rate, w0, w1 in windows:
         timing = stats.period_stats(starts[(starts >= w0) & (starts < w1)], rate)
@@ -368,9 +369,13 @@ def throughput_result(starts, windows, limit_pct=10.0):
         if not step["ok"]:
             break
         contiguous = step["rate_hz"]
+    kept = [s["rate_hz"] for s in steps
+            if (s["achieved_rate_hz"] or 0) >= s["rate_hz"] * kept_pct / 100.0]
     return {"criterion": "p99 |period - nominal| < %g %% of the period" % limit_pct,
             "steps": steps, "limit_hz": max(passing) if passing else None,
-            "limit_contiguous_hz": contiguous}
+            "limit_contiguous_hz": contiguous,
+            "rate_kept_criterion": "achieved rate >= %g %% of the set rate" % kept_pct,
+            "rate_kept_hz": max(kept) if kept else None}
 
 
 def latency_split(rec, starts):

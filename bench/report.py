@@ -38,9 +38,10 @@ FIGURES = (
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
     ("resources.rss_growth_kib", "|RSS growth| over the window", "KiB", "noise"),
     ("resources.rss_growth_kib_per_h", "RSS growth rate (fit)", "KiB/h", "info"),
-    ("throughput.limit_hz", "throughput limit", "Hz", "high"),
+    ("throughput.limit_hz", "throughput limit (p99 error < 10 %)", "Hz", "high"),
+    ("throughput.rate_kept_hz", "highest rate kept (>= 99 % of cycles)", "Hz", "high"),
 )
-BARE_FIGURES = ("throughput.limit_hz", "timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
+BARE_FIGURES = ("throughput.limit_hz", "throughput.rate_kept_hz", "timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
                 "timing.period_ms.p50", "timing.period_ms.p99", "timing.period_ms.p99_9",
                 "timing.period_ms.max", "timing.error_p99_pct", "timing.overrun_pct",
                 "resources.cpu_pct")
