@@ -65,7 +65,7 @@ setup(
     extras_require={"test": ["pytest", "hypothesis"]},
     entry_points={
         "console_scripts": [
-            "rtmlite-rtcd = rtmlite.rtcd:main",
+            "rtmlite-rtcd = rtmlite.rtcd:run",
             "rh-gripper = rh_client.cli:main",
             "rh-demo = rh_client.demo:main",
         ],

@@ -423,6 +423,7 @@ class _PushOutConnector:
         self._ref = ref
         self._accepted = True   # the last put was answered PORT_OK
         self._lost = False
+        self._timeout = timeout
         set_call_timeout(ref, timeout)
         if mode == "flush":
             self.send = self._put
@@ -491,10 +492,14 @@ class _PushOutConnector:
             _log.exception("publisher of connector %s stopped", self.id)
 
     def close(self):
-        """Stop the publisher thread (it ends after at most one call timeout)."""
+        """Stop the publisher thread and wait for it (at most one call timeout), so that
+        no thread of ours is inside a CORBA call when the ORB is destroyed."""
         self._lost = True
-        if self._thread is not None:
+        thread = self._thread
+        if thread is not None:
             self._wake.set()
+            if thread.is_alive() and thread is not threading.current_thread():
+                thread.join(self._timeout + 0.5)
 
 
 class _PullOutConnector(OpenRTM__POA.OutPortCdr):

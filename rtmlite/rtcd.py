@@ -4,6 +4,7 @@ Reads the same rtc.conf as OpenRTM's rtcd_python: ``manager.modules.preload`` mo
 imported and their ``<Module>Init(manager)`` called, ``manager.components.precreate``
 components created. Runs until every component has exited or a SIGINT/SIGTERM.
 """
+import logging
 import os
 import sys
 
@@ -29,5 +30,20 @@ def main(argv=None):
     return 0
 
 
+def run():
+    """Console-script entry: main(), then leave without interpreter teardown.
+
+    The manager has already exited every component, unbound the names and destroyed the
+    ORB; tearing down the interpreter after that can still make omniORB's C++ runtime
+    abort ("terminate called without an active exception") when a thread of its own is
+    being reaped, which would turn a clean shutdown into SIGABRT.
+    """
+    status = main()
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
