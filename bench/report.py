@@ -9,34 +9,34 @@ from bench.stats import ratio
 # MEMORY_NOISE_KIB count as 0), "info" (shown, not compared)
 FIGURES = (
     ("timing.achieved_rate_hz", "achieved rate", "Hz", "high"),
-    ("timing.mean_period_error_pct", "|mean period error|", "%", "zero"),
-    ("timing.drift_ms", "|drift| over the window", "ms", "zero"),
+    ("timing.mean_period_error_pct", "mean period error (abs)", "%", "zero"),
+    ("timing.drift_ms", "drift over the window (abs)", "ms", "zero"),
     ("timing.period_ms.p50", "period p50", "ms", "nominal"),
     ("timing.period_ms.p99", "period p99", "ms", "low"),
     ("timing.period_ms.p99_9", "period p99.9", "ms", "low"),
     ("timing.period_ms.max", "period max", "ms", "low"),
-    ("timing.error_p99_pct", "p99 |period error|", "%", "low"),
+    ("timing.error_p99_pct", "p99 of abs(period error)", "%", "low"),
     ("timing.overrun_pct", "overruns (>1.5 T)", "%", "low"),
     ("output_timing.period_ms.p99", "JointGripVel stamp period p99", "ms", "low"),
     ("output_timing.period_ms.p99_9", "JointGripVel stamp period p99.9", "ms", "low"),
     ("cost.on_execute_ms.p50", "onExecute p50", "ms", "low"),
     ("cost.on_execute_ms.p99", "onExecute p99", "ms", "low"),
     ("cost.on_execute_ms.max", "onExecute max", "ms", "low"),
-    ("cost.in_port_writes_ms.p50", "  of which OutPort.write p50", "ms", "low"),
-    ("cost.in_port_reads_ms.p50", "  of which InPort.isNew/read p50", "ms", "low"),
-    ("cost.rest_ms.p50", "  of which the rest p50 (component code)", "ms", "info"),
+    ("cost.in_port_writes_ms.p50", "- of which OutPort.write p50", "ms", "low"),
+    ("cost.in_port_reads_ms.p50", "- of which InPort.isNew/read p50", "ms", "low"),
+    ("cost.rest_ms.p50", "- of which the rest p50 (component code)", "ms", "info"),
     ("latency.thpos_th.p50", "ThPos->Th p50", "ms", "low"),
     ("latency.thpos_th.p99", "ThPos->Th p99", "ms", "low"),
     ("latency.thpos_th.max", "ThPos->Th max", "ms", "low"),
-    ("latency_split.wait_for_cycle.p50", "  ThPos->cycle start p50 (wait)", "ms", "low"),
-    ("latency_split.reaction.p50", "  cycle start->Th p50 (reaction)", "ms", "low"),
-    ("latency_split.reaction.p99", "  cycle start->Th p99 (reaction)", "ms", "low"),
+    ("latency_split.wait_for_cycle.p50", "- ThPos->cycle start p50 (wait)", "ms", "low"),
+    ("latency_split.reaction.p50", "- cycle start->Th p50 (reaction)", "ms", "low"),
+    ("latency_split.reaction.p99", "- cycle start->Th p99 (reaction)", "ms", "low"),
     ("latency.jointvel_jointgripvel.p50", "JointVel->JointGripVel p50", "ms", "low"),
     ("latency.jointvel_jointgripvel.p99", "JointVel->JointGripVel p99", "ms", "low"),
     ("latency.component_stamp_to_peer.p50", "JointGripVel write->arrival p50", "ms", "low"),
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
-    ("resources.rss_growth_kib", "|RSS growth| over the window", "KiB", "noise"),
+    ("resources.rss_growth_kib", "RSS growth over the window (abs)", "KiB", "noise"),
     ("resources.rss_growth_kib_per_h", "RSS growth rate (fit)", "KiB/h", "info"),
     ("throughput.limit_hz", "throughput limit (p99 error < 10 %)", "Hz", "high"),
     ("throughput.rate_kept_hz", "highest rate kept (>= 99 % of cycles)", "Hz", "high"),
@@ -84,8 +84,10 @@ def comparisons(results, ours="embedded", theirs="openrtm", base="bare_loop"):
         c = get(results.get(base, {}), path) if path in BARE_FIGURES else math.nan
         if better in ("zero", "noise"):  # sizes of an error: compare magnitudes
             a, b, c = abs(a), abs(b), abs(c)
+        # a ratio to a near-zero error of the bare loop says nothing: left out
+        to_bare = ratio(a, c) if better not in ("zero", "noise") else math.nan
         out[path] = {"ours": a, "theirs": b, "bare": c, "ours/theirs": ratio(a, b),
-                     "ours/bare": ratio(a, c), "as_good": at_least_as_good(a, b, better, nominal)}
+                     "ours/bare": to_bare, "as_good": at_least_as_good(a, b, better, nominal)}
     return out
 
 
@@ -183,7 +185,7 @@ def details(results):
         for step in tree.get("throughput", {}).get("steps", []):
             steps.setdefault(step["rate_hz"], {})[name] = step
     if steps:
-        lines.append("throughput steps, p99 |period error| % (achieved Hz): " + "; ".join(
+        lines.append("throughput steps, p99 of abs(period error) % (achieved Hz): " + "; ".join(
             "%g Hz: " % rate + ", ".join("%s %s (%s)" % (name, _fmt(s["error_p99_pct"]),
                                                         _fmt(s["achieved_rate_hz"]))
                                          for name, s in by_name.items())
@@ -211,7 +213,7 @@ def details(results):
 
 
 def markdown(results, ours="embedded", theirs="openrtm"):
-    """The same table in Markdown, for docs/benchmarks.md."""
+    """The same table in Markdown, for docs/benchmarks.md (``python -m bench.report``)."""
     compared = comparisons(results, ours, theirs)
     names = {path: (label, unit) for path, label, unit, _ in FIGURES}
     lines = ["| figure | unit | bare loop | %s | %s | ours/theirs | ours/bare |" % (ours, theirs),
@@ -228,3 +230,38 @@ def markdown(results, ours="embedded", theirs="openrtm"):
         lines.append("| %s | %s | %s | %s |" % (t["target"], _fmt(t["value"]), _fmt(t["limit"]),
                                                verdict))
     return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    """``python -m bench.report [results.json]``: the Markdown tables of a results file
+    (what docs/benchmarks.md shows), with its command, machine and settings."""
+    import json
+    import sys
+    argv = sys.argv[1:] if argv is None else argv
+    path = argv[0] if argv else "out/bench/results.json"
+    with open(path, encoding="utf-8") as f:
+        results = json.load(f)
+    m, s = results["machine"], results["settings"]
+    print("Command: `%s` (started %s, finished %s)\n" % (
+        results["command"], results["started"], results.get("finished", "?")))
+    print("Machine: %d cores (%s), kernel %s, load average at start %s; %s.\n" % (
+        m["cores"], m["cpu_model"], m["kernel"],
+        "/".join("%.2f" % x for x in m["loadavg_at_start"]), "; ".join(
+            "%s: Python %s, omniORB %s%s" % (role, i.get("python"), i.get("omniorb"),
+                                             ", OpenRTM-aist-Python %s" % i["openrtm_aist"]
+                                             if i.get("openrtm_aist") else "")
+            for role, i in m["interpreters"].items())))
+    print("Settings: %g Hz, %g s windows after %g s warm-up, subscription %s, throughput steps "
+          "%s Hz x %g s.\n" % (s["rate_hz"], s["duration_s"], s["warmup_s"],
+                               s.get("subscription", "flush"),
+                               ",".join("%g" % r for r in s["throughput_rates_hz"]),
+                               s["step_duration_s"]))
+    print(markdown(results))
+    extra = details(results)
+    if extra:
+        print("\n".join("- " + line for line in extra if line))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
