@@ -15,7 +15,8 @@ descriptors of each process from /proc, and the wrapper's EC counters.
 
 Verdict (exit status 1 if any fails): after a warm-up (the first 10 %, at most 60 s),
 the median of the last tenth of the samples against the first tenth: threads and file
-descriptors no higher, resident memory no more than max(2 MiB, 3 %) higher; every motion
+descriptors at most one higher (omniORB's thread and socket per connection come and
+go), resident memory no more than max(2 MiB, 3 %) higher; every motion
 ended as asked (close: OBJECT_GRASPED or COMPLETED, open: COMPLETED) within its timeout,
 and every command answered 0. Writes ``soak.json`` (settings, verdict, motions,
 samples) and ``samples.csv`` into ``--out``.
@@ -116,7 +117,9 @@ def verdict(samples, motions, duration):
     for proc in sorted({s["process"] for s in rows}):
         mine = [s for s in rows if s["process"] == proc]
         first, last = mine[:max(1, len(mine) // 10)], mine[-max(1, len(mine) // 10):]
-        for metric, slack in (("threads", 0), ("fds", 0), ("rss_kb", None)):
+        # omniORB starts and ends a thread (and a socket) per connection: one either way
+        # is breathing, a leak grows beyond it
+        for metric, slack in (("threads", 1), ("fds", 1), ("rss_kb", None)):
             a = statistics.median(s[metric] for s in first)
             b = statistics.median(s[metric] for s in last)
             allowed = slack if slack is not None else max(RSS_SLACK_KB, RSS_SLACK_FRACTION * a)
