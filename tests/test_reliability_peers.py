@@ -67,13 +67,13 @@ def test_a_stalled_then_killed_rmrc_gives_zero_joint_velocities_within_the_timeo
         out.samples.wait_last(lambda data: data[:N] == moving, 5.0, "RMRC's velocities")
         wrapper.mark()
         with Stopped(rmrc) as stall:
+            rmrc.mark()   # what it says when it wakes up
             zero_at, _ = out.samples.wait_last(lambda data: data[:N] == still, 5.0, "zeros")
         wrapper.wait_for(r"WARNING: RH_HandCtrlWrapper: JointVel: none for 0.100 s \(stale "
                          r"RMRC\?\): joint velocities are sent as 0")
         # Resumed. If SIGSTOP caught its put in flight, that call timed out on waking up and
         # RMRC dropped the connector (OpenRTM's CONNECTION_LOST); then it is wired again,
         # as rtcon would. Either way its velocities are taken again at once.
-        rmrc.mark()
         back = lambda: out.samples.last()[:N] == moving   # noqa: E731
         wait_until(lambda: back() or "lost" in rmrc.since_mark(), 5.0, interval=0.005,
                    what="RMRC's velocities again, or its connector lost")

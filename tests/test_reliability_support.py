@@ -252,9 +252,11 @@ class Samples(OpenRTM__POA.InPortCdr):
 
 
 class Tap:
-    """Receive what an OutPort writes, in ``self.samples``."""
+    """Receive what an OutPort writes, in ``self.samples``. The writer's calls to us may
+    take 2 s (not OpenRTM's 0.1 s): a busy test process is not a dead peer."""
 
     def __init__(self, port, subscription="flush", **more):
+        more.setdefault("dataport.corba_cdr.call_timeout", "2")
         self.samples = Samples()
         self._inport = activate(self.samples)
         ior = orb().object_to_string(self._inport)
