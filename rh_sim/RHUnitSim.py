@@ -25,7 +25,7 @@ import sys
 import time
 
 import rh_hardware as rh
-from rh_sim import bind_parameters, component_spec, per_joint
+from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RHUnitSim")
@@ -196,14 +196,7 @@ def MyModuleInit(manager):
 
 def main(argv=None):
     """``python -m rh_sim.RHUnitSim -f rtc.conf``."""
-    manager = OpenRTM_aist.Manager.init(list(sys.argv if argv is None else argv))
-    if not logging.getLogger().handlers:
-        logging.basicConfig(level=logging.INFO,
-                            format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    manager.setModuleInitProc(MyModuleInit)
-    manager.activateManager()
-    manager.runManager()
-    return 0
+    return run_standalone(OpenRTM_aist, MyModuleInit, argv)
 
 
 if __name__ == "__main__":

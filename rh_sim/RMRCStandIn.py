@@ -19,7 +19,7 @@ import math
 import sys
 import time
 
-from rh_sim import bind_parameters, component_spec, per_joint
+from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RMRCStandIn")
@@ -140,14 +140,7 @@ def MyModuleInit(manager):
 
 def main(argv=None):
     """``python -m rh_sim.RMRCStandIn -f rtc.conf``."""
-    manager = OpenRTM_aist.Manager.init(list(sys.argv if argv is None else argv))
-    if not logging.getLogger().handlers:
-        logging.basicConfig(level=logging.INFO,
-                            format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    manager.setModuleInitProc(MyModuleInit)
-    manager.activateManager()
-    manager.runManager()
-    return 0
+    return run_standalone(OpenRTM_aist, MyModuleInit, argv)
 
 
 if __name__ == "__main__":
