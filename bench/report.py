@@ -105,7 +105,7 @@ def targets(results, ours="embedded", theirs="openrtm"):
     below = lambda v, lim: v < lim  # noqa: E731
     at_most = lambda v, lim: v <= lim  # noqa: E731
     out = [
-        check("|mean period error| <= 0.1 % (no drift)",
+        check("mean period error (abs) <= 0.1 % (no drift)",
               abs(get(r, "timing.mean_period_error_pct")), 0.1, at_most),
         check("overruns (> 1.5 periods) < 0.1 %", get(r, "timing.overrun_pct"), 0.1, below),
         check("period p99 <= 1.2 x bare loop [ms]", get(r, "timing.period_ms.p99"),
