@@ -25,6 +25,7 @@ _log = logging.getLogger(__name__)
 # Port-to-port calls (notify_connect/notify_disconnect/_non_existent) are made from
 # ORB or helper threads; a bound keeps a stopped peer from pinning a thread forever.
 PEER_CALL_TIMEOUT = 10.0  # seconds
+DEAD_PEER_WAIT = 0.5      # seconds a profile call waits for the dead-peer check
 DUP_CONNECTION_KEY = "dataport.allow_dup_connection"
 
 
@@ -91,6 +92,7 @@ class PortBase(RTC__POA.PortService):
         self._lock = threading.Lock()
         self._profiles = {}     # connector_id -> ConnectorProfile, in connection order
         self._ref = None
+        self._probe = None      # the thread checking for dead peers, while one runs
 
     # ---- Python API used by the component base -------------------------------
     def getName(self):
@@ -227,7 +229,32 @@ class PortBase(RTC__POA.PortService):
         return RTC.RTC_ERROR
 
     def _drop_dead_connectors(self):
-        """OpenRTM's updateConnectors: disconnect connectors with a port that no longer exists."""
+        """OpenRTM's updateConnectors, bounded: profile calls (rtcat, rtls -l, RTSystemEditor)
+        must not hang on a peer that hangs.
+
+        The check runs in a thread of its own, one at a time per port; the caller waits for
+        it at most DEAD_PEER_WAIT s, enough for a peer that is gone (refused at once) to be
+        dropped before the answer, while a hung one is probed and dropped in the background.
+        """
+        with self._lock:
+            if self._probe is not None:
+                return      # a check is still held by a hung peer: answer with what we have
+            probe = self._probe = threading.Thread(target=self._probe_peers, daemon=True,
+                                                   name="rtmlite-probe-%s" % self._profile_name)
+        probe.start()
+        probe.join(DEAD_PEER_WAIT)
+
+    def _probe_peers(self):
+        """Disconnect connectors with a port that no longer exists."""
+        try:
+            self._disconnect_dead_peers()
+        except Exception:
+            _log.exception("port %s: checking the peers failed", self._profile_name)
+        finally:
+            with self._lock:
+                self._probe = None
+
+    def _disconnect_dead_peers(self):
         for prof in self.getConnectorProfiles():
             for port in prof.ports:
                 if self._is_own(port):

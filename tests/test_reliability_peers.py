@@ -223,25 +223,24 @@ def test_a_hung_reader_holds_the_writer_once_for_the_call_timeout_then_is_droppe
     assert gap <= 0.1 + SLACK and rate >= 500
 
 
-@pytest.mark.xfail(strict=True, reason="rtmlite/portbase.py PortBase._drop_dead_connectors "
-                   "(run by get_port_profile / get_connector_profiles / get_connector_profile) "
-                   "probes every peer with _non_existent() under PEER_CALL_TIMEOUT = 10 s and "
-                   "then disconnects synchronously: while a connected peer hangs, each such "
-                   "call on the port takes 10-20 s (rtcat, rtls -l, RTSystemEditor freeze)")
 def test_a_hung_peer_does_not_hold_the_ports_profile_calls(loop):
+    """rtcat/rtls -l stay responsive while a connected peer hangs: the dead-peer check
+    waits at most 0.5 s, and a second call while that check is still held answers at once."""
     wrapper, unit, svc, out, status = loop
     port = wrapper.port("ThPos")           # connected to the unit's ThPos
     omniORB_timeout_ms = 2000
     omniORB.setClientCallTimeout(port, omniORB_timeout_ms)
+    took = []
     with Stopped(unit):
-        started = time.monotonic()
-        try:
-            port.get_connector_profiles()
-        finally:
-            took = time.monotonic() - started
-            print("\nget_connector_profiles with a hung peer: %.1f s (or our %g s timeout)"
-                  % (took, omniORB_timeout_ms / 1000))
-    assert took <= 1.0
+        for _ in range(2):
+            started = time.monotonic()
+            try:
+                profiles = port.get_connector_profiles()
+            finally:
+                took.append(time.monotonic() - started)
+            assert len(profiles) == 1           # the hung peer's connector is still listed
+    print("\nget_connector_profiles with a hung peer: %.2f s, then %.2f s" % tuple(took))
+    assert took[0] <= 1.0 and took[1] <= 0.25
 
 
 def test_a_restarted_naming_service_gets_the_component_back(processes, client_orb, tmp_path):
