@@ -19,6 +19,7 @@ import math
 import sys
 import time
 
+import rh_hardware as rh
 from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
 from rtmlite.runtime import RTC, OpenRTM_aist
 
@@ -73,8 +74,8 @@ class RMRCStandIn(OpenRTM_aist.DataFlowComponentBase):
     def onActivated(self, ec_id):
         try:
             jointnum = int(self._conf["jointnum"][0])
-            if jointnum < 1:
-                raise ValueError("must be >= 1")
+            if not 1 <= jointnum <= rh.MAX_JOINTNUM:
+                raise ValueError("must be 1..%d" % rh.MAX_JOINTNUM)
         except ValueError as err:
             log.error("jointnum=%r refused: %s", self._conf["jointnum"][0], err)
             return RTC.RTC_ERROR
