@@ -23,14 +23,6 @@ def fresh_naming_service():
 @pytest.fixture
 def processes():
     """Start child processes with processes.start(argv, ...); all are stopped at teardown."""
-    started = []
-
-    class Starter:
-        def start(self, argv, **kwargs):
-            proc = rtsupport.Process(argv, **kwargs)
-            started.append(proc)
-            return proc
-
-    yield Starter()
-    for proc in reversed(started):
-        proc.stop()
+    started = rtsupport.Processes()
+    yield started
+    started.stop_all()

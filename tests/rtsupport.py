@@ -92,6 +92,22 @@ class Process:
         return self.popen.returncode
 
 
+class Processes:
+    """Starts child processes and stops them all, newest first, by their PIDs."""
+
+    def __init__(self):
+        self._started = []
+
+    def start(self, argv, **kwargs):
+        proc = Process(argv, **kwargs)
+        self._started.append(proc)
+        return proc
+
+    def stop_all(self):
+        while self._started:
+            self._started.pop().stop()
+
+
 class NamingService:
     """omniNames (the real binary, not its Python wrapper) on a free loopback port."""
 

@@ -549,14 +549,6 @@ def naming(client_orb):
 @pytest.fixture(scope="module")
 def module_processes(client_orb):
     """Processes that live for the whole module, stopped (by PID) before its ORB goes."""
-    started = []
-
-    class Starter:
-        def start(self, argv, **kwargs):
-            proc = rtsupport.Process(argv, **kwargs)
-            started.append(proc)
-            return proc
-
-    yield Starter()
-    for proc in reversed(started):
-        proc.stop()
+    started = rtsupport.Processes()
+    yield started
+    started.stop_all()

@@ -118,8 +118,8 @@ def test_unsupported_settings_are_reported():
 
 @pytest.mark.parametrize("endpoints,expected", [
     ("127.0.0.1:", ["-ORBendPoint", "giop:tcp:127.0.0.1:"]),
-    ("127.0.0.1:2000, 10.0.0.1", ["-ORBendPoint", "giop:tcp:127.0.0.1:2000",
-                                   "-ORBendPoint", "giop:tcp:10.0.0.1:"]),
+    ("127.0.0.1:2000, 127.0.0.2", ["-ORBendPoint", "giop:tcp:127.0.0.1:2000",
+                                   "-ORBendPoint", "giop:tcp:127.0.0.2:"]),
     ("all", ["-ORBendPointPublish", "all(addr)"]),
     ("giop:unix:/tmp/x", ["-ORBendPoint", "giop:unix:/tmp/x"]),
 ])
