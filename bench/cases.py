@@ -13,6 +13,7 @@
   (the actual period), the cycle cost, the ThPos->Th latency split at the cycle start;
   then the ``throughput`` steps in the same processes (``set_rate`` on its EC).
 """
+import contextlib
 import dataclasses
 import os
 import sys
@@ -20,8 +21,7 @@ import time
 
 import numpy as np
 
-from bench import profile, stats
-from bench import procs
+from bench import procs, profile, stats
 from bench.procs import REPO, NamingService, Process, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 
@@ -231,7 +231,8 @@ def analyse_window(rec, start_ns, end_ns, rate):
     stamps = _window(rec["jgv_stamp"], rec["jgv_stamp"], start_ns, end_ns)
     arrivals = _window(rec["jgv_wall"], rec["jgv_stamp"], start_ns, end_ns)
     sent = (rec["sent_wall"] >= start_ns) & (rec["sent_wall"] < end_ns)
-    sent_seq, sent_mono, sent_wall = rec["sent_seq"][sent], rec["sent_mono"][sent], rec["sent_wall"][sent]
+    sent_seq, sent_mono, sent_wall = (rec[key][sent] for key in ("sent_seq", "sent_mono",
+                                                                  "sent_wall"))
     # JointVel -> the component's JointGripVel stamp -> arrival at the peer
     jseq, jstamp = stats.first_arrivals(rec["jgv_seq"], rec["jgv_stamp"])
     jidx = np.searchsorted(jseq, sent_seq)
@@ -257,15 +258,15 @@ def main(settings, runtime, python):
         time.sleep(settings.warmup)
         session.check_alive()
         names = profile.thread_names(session.comp.pid)
+        sampler = ProcSampler(session.comp.pid, settings.sample_interval, names)
         peer = ProcSampler(session.procs[0].pid, settings.duration) if settings.peer else None
-        with ProcSampler(session.comp.pid, settings.sample_interval, names) as sampler:
-            if peer is not None:
-                peer.__enter__()
+        with contextlib.ExitStack() as window:
+            for s in (sampler, peer):
+                if s is not None:
+                    window.enter_context(s)
             start = time.time_ns()
             time.sleep(settings.duration)
             end = time.time_ns()
-            if peer is not None:
-                peer.__exit__(None, None, None)
         session.check_alive()
         profiled = None
         if settings.profile_s > 0:
@@ -283,9 +284,12 @@ def main(settings, runtime, python):
     resources = sampler.result()
     if "series" in resources:
         series = resources.pop("series")
-        resources["rss_growth_kib_per_h"] = stats.rss_growth(series["t_s"], series["rss_kib"])
+        # the slope of the second half: the first holds the one-off growth of caches
+        # and pymalloc arenas, which a linear fit over the whole window extrapolates
+        resources["rss_growth_kib_per_h"] = stats.rss_growth(series["t_s"], series["rss_kib"],
+                                                             skip_s=settings.duration / 2)
         resources["rss_growth_kib"] = float(series["rss_kib"][-1] - series["rss_kib"][0])
-        resources["rss_series_kib"] = series["rss_kib"]
+        resources["rss_series"] = series
     result["resources"] = resources
     if peer is not None:
         result["peer_cpu_pct"] = peer.result().get("cpu_pct")

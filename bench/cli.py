@@ -15,6 +15,8 @@ import sys
 import tempfile
 import time
 
+import numpy as np
+
 from bench import cases, machine, report
 from bench.procs import REPO
 
@@ -97,7 +99,9 @@ def select_runtimes(args):
 
 
 def _clean(value):
-    """JSON without NaN/inf (null instead), so any JSON reader takes the file."""
+    """JSON without NaN/inf (null instead) or numpy scalars, so any JSON reader takes it."""
+    if isinstance(value, np.generic):
+        value = value.item()
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, dict):
@@ -137,9 +141,12 @@ def main(argv=None):
                               throughput_rates=args.throughput_rates,
                               step_duration=args.step_duration, jointnum=args.jointnum,
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
-                              profile_s=args.profile, warmup=args.warmup, subscription=args.subscription,
-                              peer=not args.no_peer, workdir=workdir)
+                              profile_s=args.profile, warmup=args.warmup,
+                              subscription=args.subscription, peer=not args.no_peer,
+                              workdir=workdir)
     pythons = dict(runtimes)
+    if "embedded" not in pythons:   # the peer and the bare loop still run on this one
+        pythons["bench"] = sys.executable
     results = {
         "schema": 1,
         "command": " ".join(["python -m bench"] + [shlex.quote(a) for a in (

@@ -42,5 +42,6 @@ def describe(pythons):
         "cpu_model": cpu_model(),
         "kernel": platform.release(),
         "loadavg_at_start": list(os.getloadavg()),
-        "interpreters": {role: dict(path=path, **interpreter(path)) for role, path in pythons.items()},
+        "interpreters": {role: dict(path=path, **interpreter(path))
+                         for role, path in pythons.items()},
     }

@@ -37,11 +37,12 @@ FIGURES = (
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
     ("resources.rss_growth_kib", "RSS growth over the window (abs)", "KiB", "noise"),
-    ("resources.rss_growth_kib_per_h", "RSS growth rate (fit)", "KiB/h", "info"),
+    ("resources.rss_growth_kib_per_h", "RSS growth rate (2nd half, fit)", "KiB/h", "info"),
     ("throughput.limit_hz", "throughput limit (p99 error < 10 %)", "Hz", "high"),
     ("throughput.rate_kept_hz", "highest rate kept (>= 99 % of cycles)", "Hz", "high"),
 )
-BARE_FIGURES = ("throughput.limit_hz", "throughput.rate_kept_hz", "timing.achieved_rate_hz", "timing.mean_period_error_pct", "timing.drift_ms",
+BARE_FIGURES = ("throughput.limit_hz", "throughput.rate_kept_hz", "timing.achieved_rate_hz",
+                "timing.mean_period_error_pct", "timing.drift_ms",
                 "timing.period_ms.p50", "timing.period_ms.p99", "timing.period_ms.p99_9",
                 "timing.period_ms.max", "timing.error_p99_pct", "timing.overrun_pct",
                 "resources.cpu_pct")
@@ -93,24 +94,27 @@ def comparisons(results, ours="embedded", theirs="openrtm", base="bare_loop"):
 
 def targets(results, ours="embedded", theirs="openrtm"):
     """The issue's targets, each {"target", "value", "limit", "met"} (met None: not measured)."""
-    r = results.get("runtimes", {}).get(ours, {})
+    r = dict(results.get("runtimes", {}).get(ours, {}))
     o = results.get("runtimes", {}).get(theirs, {})
+    source = "EC ticks"
+    if "timing" not in r and "output_timing" in r:   # no cost case: the output stamps
+        r["timing"], source = r["output_timing"], "JointGripVel stamps"
     bare = results.get("bare_loop", {})
     period_ms = 1e3 / results["settings"]["rate_hz"]
 
     def check(name, value, limit, ok):
-        met = ok(value, limit) if math.isfinite(value) and math.isfinite(limit) else None
+        met = bool(ok(value, limit)) if math.isfinite(value) and math.isfinite(limit) else None
         return {"target": name, "value": value, "limit": limit, "met": met}
 
     below = lambda v, lim: v < lim  # noqa: E731
     at_most = lambda v, lim: v <= lim  # noqa: E731
     out = [
-        check("mean period error (abs) <= 0.1 % (no drift)",
+        check("mean period error (abs) <= 0.1 % (no drift) [" + source + "]",
               abs(get(r, "timing.mean_period_error_pct")), 0.1, at_most),
-        check("overruns (> 1.5 periods) < 0.1 %", get(r, "timing.overrun_pct"), 0.1, below),
-        check("period p99 <= 1.2 x bare loop [ms]", get(r, "timing.period_ms.p99"),
+        check("overruns (> 1.5 periods) < 0.1 % [" + source + "]", get(r, "timing.overrun_pct"), 0.1, below),
+        check("period p99 <= 1.2 x bare loop [ms, " + source + "]", get(r, "timing.period_ms.p99"),
               1.2 * get(bare, "timing.period_ms.p99"), at_most),
-        check("period p99.9 <= 1.5 x bare loop [ms]", get(r, "timing.period_ms.p99_9"),
+        check("period p99.9 <= 1.5 x bare loop [ms, " + source + "]", get(r, "timing.period_ms.p99_9"),
               1.5 * get(bare, "timing.period_ms.p99_9"), at_most),
         check("onExecute p99 < 10 % of the period [ms]", get(r, "cost.on_execute_ms.p99"),
               0.1 * period_ms, below),
@@ -165,7 +169,7 @@ def table(results, ours="embedded", theirs="openrtm"):
     lines.append("targets (%s):" % ours)
     for t in results.get("targets", []):
         verdict = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
-        lines.append("  %-55s %10s (limit %s)  %s" % (t["target"], _fmt(t["value"]),
+        lines.append("  %-68s %10s (limit %s)  %s" % (t["target"], _fmt(t["value"]),
                                                        _fmt(t["limit"]), verdict))
         if t.get("worse"):
             lines.append("      worse than OpenRTM: " + ", ".join(names[p][0] for p in t["worse"]))
@@ -199,9 +203,11 @@ def details(results):
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:
-            lines.append("CPU by thread (%s): " % runtime + ", ".join(
-                "%s %s%%" % (t["name"], _fmt(t["cpu_pct"])) for t in threads if t["cpu_pct"] >= 0.05)
-                + ("; the peer process: %s%%" % _fmt(r["peer_cpu_pct"]) if "peer_cpu_pct" in r else ""))
+            busy = ["%s %s%%" % (t["name"], _fmt(t["cpu_pct"])) for t in threads
+                    if t["cpu_pct"] >= 0.05]
+            peer = ("; the peer process: %s%%" % _fmt(r["peer_cpu_pct"])
+                    if "peer_cpu_pct" in r else "")
+            lines.append("CPU by thread (%s): %s%s" % (runtime, ", ".join(busy), peer))
         prof = r.get("profile")
         if prof:
             lines.append("py-spy --gil (%s): GIL held %s%% of a core; top self: %s" % (

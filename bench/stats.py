@@ -49,7 +49,7 @@ def period_stats(ticks_ns, rate_hz):
         "achieved_rate_hz": (len(ticks) - 1) / span * 1e9 if span > 0 else math.nan,
         "period_ms": summary_ms(intervals),
         "error_p99_pct": _pct(np.abs(intervals - nominal_ns), 99.0) / nominal_ns * 100.0,
-        "overrun_pct": float(np.count_nonzero(intervals > 1.5 * nominal_ns)) / len(intervals) * 100.0,
+        "overrun_pct": float(np.count_nonzero(intervals > 1.5 * nominal_ns) / len(intervals)) * 100,
         "mean_period_error_pct": (span / (len(ticks) - 1) - nominal_ns) / nominal_ns * 100.0,
         "drift_ms": (span - expected_span) / 1e6,
         "drift_ppm": (span - expected_span) / expected_span * 1e6,
@@ -93,7 +93,8 @@ def match_latency(sent_seq, sent_ns, recv_seq, recv_ns):
     ok = idx < len(rseq)
     ok[ok] = rseq[idx[ok]] == sent_seq[ok]
     out = latency_stats(sent_ns[ok], rns[idx[ok]])
-    out["delivered_pct"] = float(np.count_nonzero(ok)) / len(sent_seq) * 100.0 if len(sent_seq) else math.nan
+    out["delivered_pct"] = (float(np.count_nonzero(ok) / len(sent_seq)) * 100 if len(sent_seq)
+                            else math.nan)
     return out
 
 

@@ -33,7 +33,8 @@ def check_runtime(r, rate=1000.0):
     assert r["output_timing"]["ticks"] > 0
     cost = r["cost"]
     assert 0 < cost["on_execute_ms"]["p50"] <= cost["on_execute_ms"]["max"]
-    assert cost["in_port_writes_ms"]["p50"] + cost["in_port_reads_ms"]["p50"] < cost["on_execute_ms"]["max"]
+    ports = cost["in_port_writes_ms"]["p50"] + cost["in_port_reads_ms"]["p50"]
+    assert ports < cost["on_execute_ms"]["max"]
     for key in ("thpos_th", "jointvel_jointgripvel"):
         latency = r["latency"][key]
         assert latency["count"] > 0 and latency["negative"] == 0
