@@ -257,11 +257,12 @@ def main(argv=None):
                                              ", OpenRTM-aist-Python %s" % i["openrtm_aist"]
                                              if i.get("openrtm_aist") else "")
             for role, i in m["interpreters"].items())))
-    print("Settings: %g Hz, %g s windows after %g s warm-up, subscription %s, throughput steps "
-          "%s Hz x %g s.\n" % (s["rate_hz"], s["duration_s"], s["warmup_s"],
-                               s.get("subscription", "flush"),
-                               ",".join("%g" % r for r in s["throughput_rates_hz"]),
-                               s["step_duration_s"]))
+    steps = (", throughput steps %s Hz x %g s" % (
+        ",".join("%g" % r for r in s["throughput_rates_hz"]), s["step_duration_s"])
+        if "throughput" in s["cases"] else "")
+    print("Settings: %g Hz, %g s windows after %g s warm-up, subscription %s, cases %s%s.\n" % (
+        s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"),
+        ",".join(s["cases"]), steps))
     print(markdown(results))
     extra = details(results)
     if extra:
