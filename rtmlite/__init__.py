@@ -22,9 +22,7 @@ __all__ = sorted(list(_EXPORTS) + ["setTimestamp", "Delete"])
 
 def setTimestamp(data):
     """Stamp data.tm with the current time (sec, nsec), as OpenRTM_aist.setTimestamp."""
-    now = time.time()
-    data.tm.sec = int(now)
-    data.tm.nsec = int((now - int(now)) * 1e9)
+    data.tm.sec, data.tm.nsec = divmod(time.time_ns(), 1_000_000_000)
 
 
 def Delete(comp):
