@@ -65,12 +65,17 @@ def output_has(proc, text):
     return text in proc.output() or not proc.alive()
 
 
-def test_data_both_ways(pair):
-    procs, paths = pair
-    rtshell("rtcon", paths["embedded"] + ":out", paths["openrtm"] + ":in")
-    rtshell("rtcon", paths["openrtm"] + ":out", paths["embedded"] + ":in")
+def connect_both_ways_and_activate(paths, source, target):
+    """rtcon source->target from each runtime's Probe to the other's, then rtact both."""
+    rtshell("rtcon", paths["embedded"] + ":" + source, paths["openrtm"] + ":" + target)
+    rtshell("rtcon", paths["openrtm"] + ":" + source, paths["embedded"] + ":" + target)
     for runtime in RUNTIMES:
         rtshell("rtact", paths[runtime])
+
+
+def test_data_both_ways(pair):
+    procs, paths = pair
+    connect_both_ways_and_activate(paths, "out", "in")
     for runtime in RUNTIMES:
         wait_until(lambda: output_has(procs[runtime], "PROBE Probe0 received ["), 10,
                    what="data arriving at the %s Probe" % runtime)
@@ -81,10 +86,7 @@ def test_data_both_ways(pair):
 
 def test_service_call_each_way(pair):
     procs, paths = pair
-    rtshell("rtcon", paths["embedded"] + ":req", paths["openrtm"] + ":svc")
-    rtshell("rtcon", paths["openrtm"] + ":req", paths["embedded"] + ":svc")
-    for runtime in RUNTIMES:
-        rtshell("rtact", paths[runtime])
+    connect_both_ways_and_activate(paths, "req", "svc")
     for runtime in RUNTIMES:
         wait_until(lambda: output_has(procs[runtime], "PROBE Probe0 called get_mode -> 1"), 10,
                    what="the %s Probe's service call" % runtime)
