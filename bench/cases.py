@@ -55,6 +55,7 @@ class Settings:
     profile_s: float = 0.0          # s of py-spy after the main window (0: none)
     subscription: str = "flush"     # of all four connections
     peer: bool = True               # False: no peer, no port connected (diagnostic)
+    ec_priority: int = 0            # exec_cxt.periodic.priority of the component (0: none)
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
@@ -160,7 +161,7 @@ class Session:
                                    self.naming.address, s.rate * PEER_RATE_FACTOR,
                                    component=False)
         comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"),
-                                   self.naming.address, s.rate)
+                                   self.naming.address, s.rate, ec_priority=s.ec_priority)
         if s.peer:
             self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf, "--out",
                          self.peer_out, "--jointnum", str(s.jointnum)], env_for("embedded"), "peer")

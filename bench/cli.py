@@ -56,6 +56,10 @@ def parse_args(argv):
                         "cycle's sample is sent, synchronously in onExecute)")
     p.add_argument("--no-peer", action="store_true",
                    help="diagnostic: no peer, no port connected (the EC and the component alone)")
+    p.add_argument("--ec-priority", type=int, default=0, metavar="N",
+                   help="run the component's EC thread at SCHED_FIFO priority N "
+                        "(exec_cxt.periodic.priority; needs root or an rtprio limit; "
+                        "OpenRTM-aist-Python ignores the key)")
     p.add_argument("--warmup", type=float, default=1.0,
                    help="seconds after activation before a window (default 1)")
     p.add_argument("--jointnum", type=int, default=6)
@@ -78,6 +82,8 @@ def parse_args(argv):
         args.duration = FULL_DURATION_S
     if args.duration <= 0 or args.rate <= 0 or args.step_duration <= 0:
         p.error("durations and rates must be > 0")
+    if not 0 <= args.ec_priority <= 99:
+        p.error("--ec-priority: 1..99 (0: normal scheduling)")
     return args
 
 
@@ -143,7 +149,7 @@ def main(argv=None):
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
                               profile_s=args.profile, warmup=args.warmup,
                               subscription=args.subscription, peer=not args.no_peer,
-                              workdir=workdir)
+                              ec_priority=args.ec_priority, workdir=workdir)
     pythons = dict(runtimes)
     if "embedded" not in pythons:   # the peer and the bare loop still run on this one
         pythons["bench"] = sys.executable
@@ -157,7 +163,8 @@ def main(argv=None):
                      "throughput_rates_hz": list(args.throughput_rates),
                      "step_duration_s": args.step_duration, "jointnum": args.jointnum,
                      "warmup_s": args.warmup, "subscription": args.subscription,
-                     "peer": not args.no_peer, "cases": args.cases,
+                     "peer": not args.no_peer, "ec_priority": args.ec_priority,
+                     "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},
         "runtimes": {},
     }

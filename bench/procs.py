@@ -28,11 +28,12 @@ def env_for(runtime):
     return env
 
 
-def write_rtc_conf(path, naming_address, rate_hz, component=True):
+def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0):
     """The project's rtc.conf with this run's naming service, rate and a flat naming
     format (``<instance>.rtc``). For the component (run as a script, which creates its
     own instance) its config file by absolute path and no preload; for a peer only the
-    process-wide keys."""
+    process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
+    (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key)."""
     keys = {}
     with open(os.path.join(REPO, "rtc.conf"), encoding="utf-8") as f:
         for line in f:
@@ -52,6 +53,8 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True):
         "naming.update.enable": "NO",
         "exec_cxt.periodic.rate": "%g" % rate_hz,
     })
+    if ec_priority:
+        keys["exec_cxt.periodic.priority"] = str(ec_priority)
     with open(path, "w", encoding="utf-8") as f:
         f.writelines("%s: %s\n" % item for item in keys.items())
     return path

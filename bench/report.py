@@ -260,8 +260,10 @@ def main(argv=None):
     steps = (", throughput steps %s Hz x %g s" % (
         ",".join("%g" % r for r in s["throughput_rates_hz"]), s["step_duration_s"])
         if "throughput" in s["cases"] else "")
-    print("Settings: %g Hz, %g s windows after %g s warm-up, subscription %s, cases %s%s.\n" % (
-        s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"),
+    priority = (", component EC thread at SCHED_FIFO %d" % s["ec_priority"]
+                if s.get("ec_priority") else "")
+    print("Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s.\n" % (
+        s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), priority,
         ",".join(s["cases"]), steps))
     print(markdown(results))
     extra = details(results)

@@ -6,10 +6,20 @@ period, so sleeping late or a slow tick never shifts the phase (OpenRTM-Python i
 sleeps "the rest of the period" after each tick, so every oversleep adds up). The thread
 sleeps until just before the deadline with 1 ns timer slack (Linux), then spins the last
 ~20 µs. When a tick ends after the next deadline that is an *overrun*: the next tick
-starts at once (one catch-up tick at most); slots that were missed completely are skipped
-(counted in ``skipped``), keeping the phase grid instead of firing a burst of catch-up
-ticks. ``stats()`` and the EC profile properties (``stats.*``) show ticks, overruns,
-skipped slots, mean/worst lateness and the longest tick.
+starts at once; of the slots that were missed completely, up to ``max_catchup``
+(``exec_cxt.periodic.max_catchup``, default 0) are run late, back to back, and the rest
+are skipped (counted in ``skipped``), keeping the phase grid. Skipping is the default
+because a burst of catch-up ticks queues that many samples at every flush consumer that
+reads one sample per cycle (OpenRTM's FIFO InPort buffer): the backlog is extra latency
+that never drains while both run at the same rate. ``stats()`` and the EC profile
+properties (``stats.*``) show ticks, overruns, skipped slots, mean/worst lateness and the
+longest tick.
+
+Real-time priority (``exec_cxt.periodic.priority`` 1-99 with ``exec_cxt.periodic.policy``
+``fifo`` or ``rr``, the keys of OpenRTM C++'s RTPreemptEC; none by default): the EC
+thread asks Linux for that scheduling class when it starts. Without the privilege
+(root, CAP_SYS_NICE or an ``rtprio`` limit) it logs a warning and runs at normal
+priority; the profile property ``scheduling`` says which applies.
 
 The GIL: a thread waking up waits for the GIL up to ``sys.getswitchinterval()`` (5 ms by
 default) when another Python thread is busy — five periods at 1 kHz. ``start()`` and
@@ -36,6 +46,7 @@ import ctypes
 import functools
 import logging
 import math
+import os
 import sys
 import threading
 import time
@@ -52,6 +63,7 @@ _SPIN = 20e-6          # the last part of a sleep is spent spinning on the clock
 _MIN_SWITCH = 50e-6    # lowest GIL switch interval an EC asks for
 _SLEEP_CHUNK = 0.05    # long sleeps are cut so stop() and set_rate() are noticed quickly
 _ACTIVATE, _DEACTIVATE, _RESET = "activate", "deactivate", "reset"
+POLICIES = {"fifo": getattr(os, "SCHED_FIFO", None), "rr": getattr(os, "SCHED_RR", None)}
 _CALLBACKS = ("on_activated", "on_deactivated", "on_aborting", "on_error", "on_reset", "on_execute",
               "on_state_update", "on_rate_changed", "on_startup", "on_shutdown")
 
@@ -90,6 +102,38 @@ def _set_fine_timer_slack():
         ctypes.CDLL(None).prctl(29, 1, 0, 0, 0)      # PR_SET_TIMERSLACK
     except (OSError, AttributeError):
         pass
+
+
+def _real_time_scheduling(name, policy, priority):
+    """Put the calling thread in the real-time class; the profile's ``scheduling`` text."""
+    wanted = "%s %d" % (policy, priority)
+    try:
+        os.sched_setscheduler(0, POLICIES[policy], os.sched_param(priority))  # 0: this thread
+    except (OSError, AttributeError, TypeError) as err:
+        _log.warning("%s: cannot run the execution context at %s priority %d (%s; needs root, "
+                     "CAP_SYS_NICE or an rtprio limit): running at normal priority",
+                     name, policy.upper(), priority, getattr(err, "strerror", None) or err)
+        return "normal (%s refused)" % wanted
+    _log.info("%s: execution context thread at %s priority %d", name, policy.upper(), priority)
+    return wanted
+
+
+def check_scheduling(priority, policy):
+    """(priority or None, policy) from the property texts; ValueError saying what is wrong."""
+    policy = (policy or "fifo").strip().lower()
+    if policy not in POLICIES:
+        raise ValueError("exec_cxt.periodic.policy %r is not one of %s" % (policy, ", ".join(POLICIES)))
+    text = (priority or "").strip()
+    if not text:
+        return None, policy
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError("exec_cxt.periodic.priority %r is not a whole number" % text) from None
+    if not 1 <= value <= 99:
+        raise ValueError("exec_cxt.periodic.priority %d is outside 1..99 (Linux real-time "
+                         "priorities)" % value)
+    return value, policy
 
 
 class _RemoteAction:
@@ -212,10 +256,16 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
     """An owned periodic EC (``ExecutionKind PERIODIC``), one thread, absolute deadlines."""
 
     def __init__(self, rate=1000.0, sync_activation=True, sync_deactivation=True, sync_reset=True,
-                 activation_timeout=0.5, deactivation_timeout=0.5, reset_timeout=0.5, name="ec"):
+                 activation_timeout=0.5, deactivation_timeout=0.5, reset_timeout=0.5, name="ec",
+                 max_catchup=0, priority=None, policy="fifo"):
         rate = float(rate)
         if not (rate > 0 and math.isfinite(rate)):
             raise ValueError("execution rate must be a positive number of Hz, not %r" % rate)
+        if not (isinstance(max_catchup, int) and max_catchup >= 0):
+            raise ValueError("max_catchup must be a whole number of slots >= 0, not %r" % (max_catchup,))
+        self._max_catchup = max_catchup
+        self._priority, self._policy = priority, policy
+        self._scheduling = "normal"
         self._rate = rate
         self._period = 1.0 / rate
         self._sync = {_ACTIVATE: sync_activation, _DEACTIVATE: sync_deactivation, _RESET: sync_reset}
@@ -291,6 +341,8 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
     # ---- the thread ------------------------------------------------------------------
     def _run(self):
         _set_fine_timer_slack()
+        if self._priority is not None:
+            self._scheduling = _real_time_scheduling(self._name, self._policy, self._priority)
         self._thread_ident = threading.get_ident()
         try:
             self._loop()
@@ -333,10 +385,10 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
             deadline += period
             if end > deadline:
                 self._overruns += 1
-                missed = int((end - deadline) / period)
-                if missed:
-                    self._skipped += missed
-                    deadline += missed * period
+                skip = int((end - deadline) / period) - self._max_catchup
+                if skip > 0:
+                    self._skipped += skip
+                    deadline += skip * period
                 _throttle.log(logging.WARNING, (self._name, "overrun"),
                               "%s: overrun: a tick ended after the next deadline (it started %.0f us late "
                               "and took %.0f us; period %.0f us)", self._name, late * 1e6,
@@ -510,7 +562,8 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
         participants = [m.ref for m in self._members if not m.owner]
         yes_no = "YES" if self._sync[_ACTIVATE] else "NO"
         props = [("type", "PeriodicExecutionContext"), ("rate", "%g" % self._rate),
-                 ("sync_transition", yes_no), ("transition_timeout", "%g" % self._timeout[_ACTIVATE])]
+                 ("sync_transition", yes_no), ("transition_timeout", "%g" % self._timeout[_ACTIVATE]),
+                 ("max_catchup", "%d" % self._max_catchup), ("scheduling", self._scheduling)]
         props += [("stats." + key, "%g" % value) for key, value in self.stats().items() if key != "rate"]
         nvlist = [SDOPackage.NameValue(name, CORBA.Any(CORBA.TC_string, value)) for name, value in props]
         return RTC.ExecutionContextProfile(RTC.PERIODIC, self._rate, self._owner_ref, participants, nvlist)

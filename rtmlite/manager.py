@@ -69,6 +69,7 @@ INHERITED_KEYS = [
     "config.version", "openrtm.name", "openrtm.version", "os.name", "os.release", "os.version",
     "os.arch", "os.hostname", "corba.endpoints", "corba.id", "exec_cxt.periodic.type",
     "exec_cxt.periodic.rate", "exec_cxt.sync_transition", "exec_cxt.transition_timeout",
+    "exec_cxt.periodic.max_catchup", "exec_cxt.periodic.priority", "exec_cxt.periodic.policy",
     "logger.enable", "logger.log_level", "naming.enable", "naming.type", "naming.formats",
     "manager.instance_name",
 ]

@@ -34,7 +34,7 @@ from rtctree.rtc import RTC, OpenRTM__POA, SDOPackage
 
 from rtmlite import orb
 from rtmlite.config import ConfigAdmin, Configuration
-from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, Throttle
+from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, Throttle, check_scheduling
 from rtmlite.properties import Properties
 
 _log = logging.getLogger(__name__)
@@ -291,6 +291,13 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 options[kind + "_timeout"] = float(text)
             except ValueError:
                 raise ValueError("exec_cxt.transition_timeout %r is not a number of seconds" % text) from None
+        text = props.getProperty("exec_cxt.periodic.max_catchup").strip() or "0"
+        try:
+            options["max_catchup"] = int(text)
+        except ValueError:
+            raise ValueError("exec_cxt.periodic.max_catchup %r is not a whole number of slots" % text) from None
+        options["priority"], options["policy"] = check_scheduling(
+            props.getProperty("exec_cxt.periodic.priority"), props.getProperty("exec_cxt.periodic.policy"))
         return PeriodicExecutionContext(rate, name="%s.ec%d" % (self.getInstanceName(), len(self._owned)),
                                         **options)
 

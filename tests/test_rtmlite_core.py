@@ -2,6 +2,12 @@
 and the Configuration interface, driven through object references on a loopback ORB."""
 import logging
 import math
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import textwrap
 import threading
 import time
 
@@ -14,7 +20,7 @@ from rtmlite import orb
 from rtmlite.config import ConfigAdmin, string_to
 from rtmlite.properties import Properties
 from rtmlite.rtobject import DataFlowComponentBase
-from rtsupport import wait_until
+from rtsupport import REPO, child_env, wait_until
 
 EC_CALLBACKS = ("onStartup", "onShutdown", "onActivated", "onDeactivated", "onAborting", "onError",
                 "onReset", "onExecute", "onStateUpdate", "onRateChanged")
@@ -394,6 +400,82 @@ def test_overrun_is_counted_and_skips_missed_slots_without_a_burst(make):
     assert min(gaps) > 0.004, gaps          # one catch-up tick at most, then the 10 ms grid
     props = nv_dict(ec.get_profile().properties)
     assert int(props["stats.overruns"]) >= 1
+
+
+def test_max_catchup_runs_that_many_missed_slots_late_then_keeps_the_grid(make):
+    comp, ref = make(rate=100, exec_cxt__periodic__max_catchup="3")
+    ec = ec_of(ref)
+    starts = []
+
+    def slow(ec_id):
+        starts.append(time.monotonic())
+        if len(starts) == 3:
+            time.sleep(0.055)               # 5.5 periods in one tick: 4 slots missed completely
+        return RTC.RTC_OK
+    comp.results["onExecute"] = slow
+    before = comp.getExecutionContextStats()["skipped"]
+    assert ec.activate_component(ref) == RTC.RTC_OK
+    wait_until(lambda: len(starts) >= 10, what="ticks after the overrun")
+    stats = comp.getExecutionContextStats()
+    assert stats["skipped"] - before == 1                     # 4 missed, 3 caught up
+    gaps = [b - a for a, b in zip(starts[3:], starts[4:9])]
+    assert max(gaps[:3]) < 0.004, gaps      # the next tick and 3 catch-up ticks back to back
+    assert min(gaps[4:]) > 0.006, gaps      # then the 10 ms grid again
+    assert nv_dict(ec.get_profile().properties)["max_catchup"] == "3"
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("max_catchup", "-1", "max_catchup must be a whole number"),
+    ("max_catchup", "lots", "max_catchup 'lots' is not a whole number"),
+    ("priority", "0", "priority 0 is outside 1..99"),
+    ("priority", "high", "priority 'high' is not a whole number"),
+    ("policy", "idle", "policy 'idle' is not one of fifo, rr")])
+def test_bad_ec_scheduling_options_are_refused_with_a_message(caplog, key, value, message):
+    comp = Recorder(None)
+    p = Properties()
+    p.setProperty("exec_cxt.periodic." + key, value)
+    comp.setProperties(p)
+    assert comp.initialize() == RTC.BAD_PARAMETER
+    assert message in caplog.text
+
+
+def _may_use_real_time():
+    return os.geteuid() == 0 or resource.getrlimit(resource.RLIMIT_RTPRIO)[0] >= 5
+
+
+@pytest.mark.skipif(not _may_use_real_time(), reason="needs root or an rtprio limit >= 5")
+def test_priority_puts_the_ec_thread_in_the_real_time_class(make):
+    comp, ref = make(rate=100, exec_cxt__periodic__priority="5", exec_cxt__periodic__policy="rr")
+    wait_until(lambda: nv_dict(ec_of(ref).get_profile().properties)["scheduling"] == "rr 5",
+               what="the EC thread's scheduling")
+    name = "rtmlite-%s.ec0" % comp.getInstanceName()
+    tid, = [t.native_id for t in threading.enumerate() if t.name == name]
+    assert os.sched_getscheduler(tid) == os.SCHED_RR and os.sched_getparam(tid).sched_priority == 5
+    assert os.sched_getscheduler(threading.get_native_id()) == os.SCHED_OTHER   # only the EC
+
+
+@pytest.mark.skipif(shutil.which("setpriv") is None, reason="needs setpriv (util-linux)")
+def test_priority_without_the_privilege_runs_at_normal_priority_and_says_so(tmp_path):
+    """A process that may not use real-time scheduling: no CAP_SYS_NICE, rtprio limit 0."""
+    script = tmp_path / "unprivileged.py"
+    script.write_text(textwrap.dedent("""
+        import logging, os, resource, sys, time
+        resource.setrlimit(resource.RLIMIT_RTPRIO, (0, 0))
+        logging.basicConfig(level=logging.INFO, stream=sys.stdout)
+        from rtmlite import orb
+        from rtmlite.ec import PeriodicExecutionContext
+        orb.init(["-ORBendPoint", "giop:tcp:127.0.0.1:"])
+        ec = PeriodicExecutionContext(100, priority=10, name="probe")
+        ec.start()
+        time.sleep(0.2)
+        print("scheduling:", ec._scheduling, os.sched_getscheduler(ec._thread.native_id))
+        ec.stop()
+        """))
+    out = subprocess.run(["setpriv", "--bounding-set=-sys_nice", sys.executable, str(script)],
+                         capture_output=True, text=True, timeout=60, env=child_env(), cwd=REPO)
+    assert out.returncode == 0, out.stderr
+    assert "cannot run the execution context at FIFO priority 10" in out.stdout
+    assert "scheduling: normal (fifo 10 refused) %d" % os.SCHED_OTHER in out.stdout
 
 
 def test_1khz_median_period_and_switch_interval(make):
