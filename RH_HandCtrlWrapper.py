@@ -339,19 +339,42 @@ class DataPath:
         return True
 
     def _valid(self, port: str, values, length: int, now: float, what: str) -> bool:
+        if len(values) == length and self._within_bounds(port, values):
+            return True
         if len(values) != length:
             problem = "%d values, expected %d (%s)" % (len(values), length, what)
         else:
             try:
                 rh.check_finite(values, port)
                 self._check_plausible(port, values)
-                return True
+                problem = "a value outside the plausible bounds"   # not reached: same bounds
             except rh.PortDataError as err:
                 problem = str(err)
         self.dropped[port] += 1
         self._warn[port](now, "%s: dropped a sample: %s; %d dropped since start",
                          port, problem, self.dropped[port])
         return False
+
+    def _within_bounds(self, port: str, values) -> bool:
+        """The 1 kHz path: one comparison per value, no exception. NaN and infinities fail
+        the comparisons, so this accepts exactly what check_finite and _check_plausible
+        accept; they run only for a sample that fails, to say what is wrong."""
+        try:
+            if port == "ThPos":
+                n = self.jointnum
+                margin = rh.PLAUSIBLE_WIDTH_MARGIN_M
+                if not -margin <= values[n] / self._per_metre <= rh.GRIPPER_MAX_WIDTH_M + margin:
+                    return False
+                bound = rh.PLAUSIBLE_ANGLE_RAD
+                values = values[:n]
+            else:
+                bound = rh.PLAUSIBLE_JOINT_SPEED_RAD_S
+            for value in values:
+                if not -bound <= value <= bound:
+                    return False
+            return True
+        except TypeError:           # not a number: the detailed check names it
+            return False
 
     def _check_plausible(self, port: str, values) -> None:
         """PortDataError for finite values that no working unit or RMRC sends."""

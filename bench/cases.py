@@ -56,6 +56,7 @@ class Settings:
     subscription: str = "flush"     # of all four connections
     peer: bool = True               # False: no peer, no port connected (diagnostic)
     ec_priority: int = 0            # exec_cxt.periodic.priority of the component (0: none)
+    chrt: int = 0                   # run the component and the peer under chrt -f N (0: no)
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
@@ -149,6 +150,8 @@ class Session:
         self.peer_out = os.path.join(settings.workdir, "%s-peer.npz" % tag)
 
     def _start(self, argv, env, name):
+        if self.settings.chrt:      # every thread of the process, the ORB's too
+            argv = ["chrt", "-f", str(self.settings.chrt)] + argv
         proc = Process(argv, env=env, cwd=REPO, name="%s-%s" % (self.tag, name))
         self.procs.append(proc)
         return proc

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from bench import cases, machine, report
+from bench import cases, machine, procs, report
 from bench.procs import REPO
 
 CASES = ("bare", "floor", "main", "cost", "throughput")
@@ -60,6 +60,12 @@ def parse_args(argv):
                    help="run the component's EC thread at SCHED_FIFO priority N "
                         "(exec_cxt.periodic.priority; needs root or an rtprio limit; "
                         "OpenRTM-aist-Python ignores the key)")
+    p.add_argument("--chrt", type=int, default=0, metavar="N",
+                   help="run the component and the peer processes, every thread, under "
+                        "chrt -f N (both runtimes alike; needs root or an rtprio limit)")
+    p.add_argument("--background-load", type=int, default=0, metavar="N",
+                   help="run N busy processes (bench/load.py, about half a core each) "
+                        "for the whole invocation: numbers under a reproducible load")
     p.add_argument("--warmup", type=float, default=1.0,
                    help="seconds after activation before a window (default 1)")
     p.add_argument("--jointnum", type=int, default=6)
@@ -82,8 +88,10 @@ def parse_args(argv):
         args.duration = FULL_DURATION_S
     if args.duration <= 0 or args.rate <= 0 or args.step_duration <= 0:
         p.error("durations and rates must be > 0")
-    if not 0 <= args.ec_priority <= 99:
-        p.error("--ec-priority: 1..99 (0: normal scheduling)")
+    if args.background_load < 0:
+        p.error("--background-load: a number of processes >= 0")
+    if not (0 <= args.ec_priority <= 99 and 0 <= args.chrt <= 99):
+        p.error("--ec-priority, --chrt: 1..99 (0: normal scheduling)")
     return args
 
 
@@ -149,7 +157,7 @@ def main(argv=None):
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
                               profile_s=args.profile, warmup=args.warmup,
                               subscription=args.subscription, peer=not args.no_peer,
-                              ec_priority=args.ec_priority, workdir=workdir)
+                              ec_priority=args.ec_priority, chrt=args.chrt, workdir=workdir)
     pythons = dict(runtimes)
     if "embedded" not in pythons:   # the peer and the bare loop still run on this one
         pythons["bench"] = sys.executable
@@ -164,12 +172,17 @@ def main(argv=None):
                      "step_duration_s": args.step_duration, "jointnum": args.jointnum,
                      "warmup_s": args.warmup, "subscription": args.subscription,
                      "peer": not args.no_peer, "ec_priority": args.ec_priority,
+                     "background_load": args.background_load, "chrt": args.chrt,
                      "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},
         "runtimes": {},
     }
     errors = []
+    load = procs.Processes()
     try:
+        for seed in range(args.background_load):
+            load.start([sys.executable, "-m", "bench.load", "--seed", str(seed)],
+                       env=procs.env_for("embedded"), name="bench-load")
         if "bare" in args.cases:
             results["bare_loop"] = _run(errors, "bare loop", cases.bare, settings,
                                         "throughput" in args.cases)
@@ -194,6 +207,7 @@ def main(argv=None):
         results["comparison"] = report.comparisons(results)
         results["targets"] = report.targets(results)
     finally:
+        load.stop_all()
         if args.keep_raw:
             raw = os.path.join(os.path.dirname(args.out), "raw")
             shutil.rmtree(raw, ignore_errors=True)
@@ -203,16 +217,7 @@ def main(argv=None):
     with open(args.out, "w", encoding="utf-8") as f:
         json.dump(_clean(results), f, indent=1)
         f.write("\n")
-    m = results["machine"]
-    print("machine: %d cores, %s, kernel %s; %s" % (
-        m["cores"], m["cpu_model"], m["kernel"], "; ".join(
-            "%s: Python %s, omniORB %s%s" % (role, i.get("python"), i.get("omniorb"),
-                                             ", OpenRTM-aist %s" % i["openrtm_aist"]
-                                             if i.get("openrtm_aist") else "")
-            for role, i in m["interpreters"].items())))
-    print("settings: %g Hz, %g s windows, throughput steps %s Hz x %g s" % (
-        args.rate, args.duration, ",".join("%g" % r for r in args.throughput_rates),
-        args.step_duration))
+    print("\n".join(report.header(results)))
     print(report.table(results))
     print("results: %s" % args.out)
     if errors:

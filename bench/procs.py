@@ -8,9 +8,9 @@ import time
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "tests"))
 
-from rtsupport import NamingService, Process, child_env, free_port, wait_until  # noqa: E402
+from rtsupport import NamingService, Process, Processes, child_env, free_port, wait_until  # noqa: E402
 
-__all__ = ["NamingService", "Process", "ProcSampler", "REPO", "env_for", "free_port",
+__all__ = ["NamingService", "Process", "Processes", "ProcSampler", "REPO", "env_for", "free_port",
            "wait_until", "write_rtc_conf"]
 
 CLK_TCK = os.sysconf("SC_CLK_TCK")
@@ -76,6 +76,24 @@ def thread_cpu_s(pid):
     return out
 
 
+_POLICY_NAMES = {0: "other", 1: "fifo", 2: "rr", 3: "batch", 5: "idle", 6: "deadline"}
+
+
+def thread_scheduling(pid):
+    """{tid: "fifo 10" / "other"} for every thread of pid (policy and rt_priority of
+    /proc/<pid>/task/<tid>/stat): shows what --chrt and --ec-priority really applied."""
+    out = {}
+    for tid in os.listdir("/proc/%d/task" % pid):
+        try:
+            with open("/proc/%d/task/%s/stat" % (pid, tid), encoding="ascii") as f:
+                fields = f.read().rpartition(")")[2].split()
+        except OSError:
+            continue    # the thread ended
+        policy, priority = _POLICY_NAMES.get(int(fields[38]), fields[38]), int(fields[37])
+        out[int(tid)] = "%s %d" % (policy, priority) if priority else policy
+    return out
+
+
 def proc_cpu_s_path(path):
     with open(path, encoding="ascii") as f:
         fields = f.read().rpartition(")")[2].split()
@@ -96,6 +114,7 @@ class ProcSampler:
         self.thread_names = thread_names or {}
         self.samples = []  # (monotonic s, cpu s, rss KiB)
         self.threads = []  # ({tid: cpu s} at the start, at the end)
+        self.scheduling = {}  # {tid: policy [priority]} at the end
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="sampler-%d" % pid, daemon=True)
 
@@ -121,6 +140,7 @@ class ProcSampler:
         self.sample()
         try:
             self.threads.append(thread_cpu_s(self.pid))
+            self.scheduling = thread_scheduling(self.pid)
         except OSError:
             pass
 
@@ -136,7 +156,8 @@ class ProcSampler:
             begin, end = self.threads
             for tid in sorted(end, key=lambda t: begin.get(t, 0.0) - end[t]):
                 threads.append({"tid": tid, "name": self.thread_names.get(tid, "?"),
-                                "cpu_pct": (end[tid] - begin.get(tid, 0.0)) / (t1 - t0) * 100.0})
+                                "cpu_pct": (end[tid] - begin.get(tid, 0.0)) / (t1 - t0) * 100.0,
+                                "scheduling": self.scheduling.get(tid, "?")})
         return {
             "cpu_pct": (c1 - c0) / (t1 - t0) * 100.0,
             "threads": threads,

@@ -203,8 +203,10 @@ def details(results):
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:
-            busy = ["%s %s%%" % (t["name"], _fmt(t["cpu_pct"])) for t in threads
-                    if t["cpu_pct"] >= 0.05]
+            busy = ["%s %s%%%s" % (t["name"], _fmt(t["cpu_pct"]),
+                                   " (%s)" % t["scheduling"] if t.get("scheduling", "other")
+                                   not in ("other", "?") else "")
+                    for t in threads if t["cpu_pct"] >= 0.05]
             peer = ("; the peer process: %s%%" % _fmt(r["peer_cpu_pct"])
                     if "peer_cpu_pct" in r else "")
             lines.append("CPU by thread (%s): %s%s" % (runtime, ", ".join(busy), peer))
@@ -238,6 +240,31 @@ def markdown(results, ours="embedded", theirs="openrtm"):
     return "\n".join(lines) + "\n"
 
 
+def header(results):
+    """[machine line, settings line] of a results file, as the tables are introduced."""
+    m, s = results["machine"], results["settings"]
+    machine = "Machine: %d cores (%s), kernel %s, load average at start %s; %s." % (
+        m["cores"], m["cpu_model"], m["kernel"],
+        "/".join("%.2f" % x for x in m["loadavg_at_start"]), "; ".join(
+            "%s: Python %s, omniORB %s%s" % (role, i.get("python"), i.get("omniorb"),
+                                             ", OpenRTM-aist-Python %s" % i["openrtm_aist"]
+                                             if i.get("openrtm_aist") else "")
+            for role, i in m["interpreters"].items()))
+    steps = (", throughput steps %s Hz x %g s" % (
+        ",".join("%g" % r for r in s["throughput_rates_hz"]), s["step_duration_s"])
+        if "throughput" in s["cases"] else "")
+    extra = (", component EC thread at SCHED_FIFO %d" % s["ec_priority"]
+             if s.get("ec_priority") else "")
+    if s.get("chrt"):
+        extra += ", component and peer processes under chrt -f %d" % s["chrt"]
+    if s.get("background_load"):
+        extra += ", %d background load processes" % s["background_load"]
+    settings = "Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s." % (
+        s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), extra,
+        ",".join(s["cases"]), steps)
+    return [machine, settings]
+
+
 def main(argv=None):
     """``python -m bench.report [results.json]``: the Markdown tables of a results file
     (what docs/benchmarks.md shows), with its command, machine and settings."""
@@ -247,24 +274,9 @@ def main(argv=None):
     path = argv[0] if argv else "out/bench/results.json"
     with open(path, encoding="utf-8") as f:
         results = json.load(f)
-    m, s = results["machine"], results["settings"]
     print("Command: `%s` (started %s, finished %s)\n" % (
         results["command"], results["started"], results.get("finished", "?")))
-    print("Machine: %d cores (%s), kernel %s, load average at start %s; %s.\n" % (
-        m["cores"], m["cpu_model"], m["kernel"],
-        "/".join("%.2f" % x for x in m["loadavg_at_start"]), "; ".join(
-            "%s: Python %s, omniORB %s%s" % (role, i.get("python"), i.get("omniorb"),
-                                             ", OpenRTM-aist-Python %s" % i["openrtm_aist"]
-                                             if i.get("openrtm_aist") else "")
-            for role, i in m["interpreters"].items())))
-    steps = (", throughput steps %s Hz x %g s" % (
-        ",".join("%g" % r for r in s["throughput_rates_hz"]), s["step_duration_s"])
-        if "throughput" in s["cases"] else "")
-    priority = (", component EC thread at SCHED_FIFO %d" % s["ec_priority"]
-                if s.get("ec_priority") else "")
-    print("Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s.\n" % (
-        s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), priority,
-        ",".join(s["cases"]), steps))
+    print("\n\n".join(header(results)) + "\n")
     print(markdown(results))
     extra = details(results)
     if extra:

@@ -4,6 +4,8 @@ machine is shared and noisy); the real runs are ``python -m bench`` (docs/benchm
 import json
 import math
 import os
+import resource
+import shutil
 import sys
 
 import pytest
@@ -81,3 +83,37 @@ def test_both_runtimes_and_ratios(tmp_path):
     cpu = results["comparison"]["resources.cpu_pct"]
     assert cpu["ours/theirs"] == pytest.approx(cpu["ours"] / cpu["theirs"])
     assert results["machine"]["interpreters"]["openrtm"]["openrtm_aist"]
+
+
+@pytest.mark.skipif(shutil.which("chrt") is None or not (
+    os.geteuid() == 0 or resource.getrlimit(resource.RLIMIT_RTPRIO)[0] >= 5),
+    reason="needs chrt and root or an rtprio limit >= 5")
+def test_real_time_and_background_load_options(tmp_path, capsys):
+    """--chrt and --ec-priority reach the processes; --background-load starts and ends its
+    processes (none is left running)."""
+    before = _load_processes()
+    results = run(tmp_path, "--runtime", "embedded", "--cases", "main", "--chrt", "5",
+                  "--ec-priority", "6", "--background-load", "1")
+    settings = results["settings"]
+    assert (settings["chrt"], settings["ec_priority"], settings["background_load"]) == (5, 6, 1)
+    threads = results["runtimes"]["embedded"]["resources"]["threads"]
+    assert results["runtimes"]["embedded"]["latency"]["thpos_th"]["count"] > 0
+    policies = [t["scheduling"] for t in threads]
+    assert policies.count("fifo 6") == 1                        # the EC thread (the EC key)
+    assert set(policies) == {"fifo 5", "fifo 6"}, policies      # chrt: every other thread
+    printed = capsys.readouterr().out
+    assert "under chrt -f 5" in printed and "SCHED_FIFO 6" in printed
+    assert "1 background load processes" in printed
+    assert _load_processes() == before
+
+
+def _load_processes():
+    pids = set()
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open("/proc/%s/cmdline" % pid, "rb") as f:
+                if b"bench.load" in f.read():
+                    pids.add(pid)
+        except OSError:
+            pass
+    return pids

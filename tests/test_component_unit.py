@@ -271,6 +271,32 @@ samples = st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                              st.floats(-10, 10)), max_size=9)
 
 
+def _detailed_checks_pass(path, port, values):
+    try:
+        rh.check_finite(values, port)
+        path._check_plausible(port, values)
+        return True
+    except rh.PortDataError:
+        return False
+
+
+edges = st.sampled_from([rh.PLAUSIBLE_ANGLE_RAD, -rh.PLAUSIBLE_ANGLE_RAD,
+                         math.nextafter(rh.PLAUSIBLE_ANGLE_RAD, math.inf), -rh.PLAUSIBLE_WIDTH_MARGIN_M,
+                         rh.GRIPPER_MAX_WIDTH_M + rh.PLAUSIBLE_WIDTH_MARGIN_M, 80.0, -10.0, 1e300])
+values7 = st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(-8, 8),
+                             edges), min_size=N + 1, max_size=N + 1)
+
+
+@settings(max_examples=500, deadline=None)
+@given(values7, st.sampled_from(["m", "mm"]))
+def test_the_fast_bounds_check_accepts_exactly_what_the_detailed_checks_accept(values, unit):
+    path = make_path(length_unit=unit, max_width=70 if unit == "mm" else 0.07,
+                     grip_vel=10 if unit == "mm" else 0.01, tolerance=0.5 if unit == "mm" else 0.0005,
+                     stall_distance=0.5 if unit == "mm" else 0.0005)
+    for port, sample in (("ThPos", values), ("JointVel", values[:N])):
+        assert path._within_bounds(port, sample) == _detailed_checks_pass(path, port, sample)
+
+
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.tuples(samples, samples), max_size=40))
 def test_no_input_crashes_the_path_or_reaches_the_output_unchecked(cycles):
