@@ -101,11 +101,18 @@ def bare(settings, throughput=False):
 
 
 def floor(settings, calls=2):
-    """bench.floor: CPU per bare omniORBpy put, made and served, at settings.rate x calls."""
-    ior = os.path.join(settings.workdir, "floor.ior")
+    """bench.floor: CPU per bare omniORBpy put, made and served, at settings.rate x calls,
+    over the Unix-domain transport (what the project's rtc.conf publishes) and over TCP."""
+    result = _floor(settings, calls, unix=True)
+    result["tcp"] = _floor(settings, calls, unix=False)
+    return result
+
+
+def _floor(settings, calls, unix):
+    ior = os.path.join(settings.workdir, "floor-%s.ior" % ("unix" if unix else "tcp"))
     env = env_for("embedded")
-    server = Process([sys.executable, "-m", "bench.floor", "serve", "--ior-file", ior],
-                     env=env, name="floor-serve")
+    server = Process([sys.executable, "-m", "bench.floor", "serve", "--ior-file", ior]
+                     + ["--unix"] * unix, env=env, name="floor-serve")
     try:
         deadline = time.monotonic() + 30
         while not os.path.exists(ior):
@@ -131,7 +138,7 @@ def floor(settings, calls=2):
         raise CaseError("floor client failed:\n" + output[-2000:]) from None
     client_us = (with_calls - alone) / count * 1e6
     server_us = server_cpu / count * 1e6   # it served nothing else
-    return {"calls_per_s": settings.rate * calls,
+    return {"transport": "unix" if unix else "tcp", "calls_per_s": settings.rate * calls,
             "loop_alone_cpu_pct": alone / duration * 100.0,
             "client_cpu_us_per_call": client_us, "server_cpu_us_per_call": server_us,
             # the component at the nominal rate: 2 puts made (Th, JointGripVel), 2 served

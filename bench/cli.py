@@ -24,6 +24,7 @@ CASES = ("bare", "floor", "main", "cost", "throughput")
 RUNTIMES = ("embedded", "openrtm")
 OPENRTM_CANDIDATES = (sys.executable, "/opt/openrtm-venv/bin/python")
 FULL_DURATION_S = 600.0
+UNIX_DIR_KEY = "ORBunixTransportDirectory"   # omniORB reads its parameters from the environment
 
 
 def find_openrtm_python():
@@ -179,6 +180,10 @@ def main(argv=None):
     }
     errors = []
     load = procs.Processes()
+    # omniORB's Unix-domain sockets of every process of the run (they inherit it), removed
+    # with the working directory instead of piling up in /tmp/omni-$USER.
+    socket_dir = os.environ.get(UNIX_DIR_KEY)
+    os.environ[UNIX_DIR_KEY] = os.path.join(workdir, "omni")
     try:
         for seed in range(args.background_load):
             load.start([sys.executable, "-m", "bench.load", "--seed", str(seed)],
@@ -208,6 +213,10 @@ def main(argv=None):
         results["targets"] = report.targets(results)
     finally:
         load.stop_all()
+        if socket_dir is None:
+            del os.environ[UNIX_DIR_KEY]
+        else:
+            os.environ[UNIX_DIR_KEY] = socket_dir
         if args.keep_raw:
             raw = os.path.join(os.path.dirname(args.out), "raw")
             shutil.rmtree(raw, ignore_errors=True)

@@ -9,8 +9,11 @@ runtime on omniORBpy pays per data-port sample on this machine, before doing any
 of its own -- the component at 1 kHz with four connected ports pays it four times a
 cycle (two calls made, two served).
 
-    python -m bench.floor serve --ior-file FILE
+    python -m bench.floor serve --ior-file FILE [--unix]
     python -m bench.floor call --ior-file FILE --rate 1000 --duration 10 --calls 2
+
+``--unix``: the server also publishes omniORB's Unix-domain endpoint (as the project's
+rtc.conf does), which the client then uses.
 """
 import argparse
 import os
@@ -29,8 +32,9 @@ class _Sink(OpenRTM__POA.InPortCdr):
         return OpenRTM.PORT_OK
 
 
-def serve(ior_file):
-    orb = CORBA.ORB_init(["floor"] + ORB_ARGS, CORBA.ORB_ID)
+def serve(ior_file, unix=False):
+    orb = CORBA.ORB_init(["floor"] + ORB_ARGS + ["-ORBendPoint", "giop:unix:"] * unix,
+                         CORBA.ORB_ID)
     poa = orb.resolve_initial_references("RootPOA")
     poa._get_the_POAManager().activate()
     ref = poa.servant_to_reference(_Sink())
@@ -75,6 +79,7 @@ def main(argv=None):
     sub = parser.add_subparsers(dest="command", required=True)
     s = sub.add_parser("serve")
     s.add_argument("--ior-file", required=True)
+    s.add_argument("--unix", action="store_true", help="publish giop:unix: as well")
     c = sub.add_parser("call")
     c.add_argument("--ior-file", required=True)
     c.add_argument("--rate", type=float, default=1000.0)
@@ -82,7 +87,7 @@ def main(argv=None):
     c.add_argument("--calls", type=int, default=2)
     args = parser.parse_args(argv)
     if args.command == "serve":
-        serve(args.ior_file)
+        serve(args.ior_file, args.unix)
     else:
         call(args.ior_file, args.rate, args.duration, args.calls)
     return 0

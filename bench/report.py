@@ -195,11 +195,13 @@ def details(results):
                                          for name, s in by_name.items())
             for rate, by_name in sorted(steps.items())))
     fl = results.get("orb_floor", {})
-    if "four_ports_cpu_pct" in fl:
-        lines.append("omniORBpy floor: %s us CPU per put made, %s us per put served; four ports "
-                     "at the nominal rate: %s %% of a core before any runtime work" % (
-                         _fmt(fl["client_cpu_us_per_call"]), _fmt(fl["server_cpu_us_per_call"]),
-                         _fmt(fl["four_ports_cpu_pct"])))
+    for f in (fl, fl.get("tcp", {})):
+        if "four_ports_cpu_pct" in f:
+            lines.append("omniORBpy floor (%s): %s us CPU per put made, %s us per put served; "
+                         "four ports at the nominal rate: %s %% of a core before any runtime "
+                         "work" % (f.get("transport", "tcp"), _fmt(f["client_cpu_us_per_call"]),
+                                   _fmt(f["server_cpu_us_per_call"]),
+                                   _fmt(f["four_ports_cpu_pct"])))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

@@ -304,7 +304,8 @@ class System:
     def conf_text(self, member):
         """The rtc.conf of one component's process (OpenRTM keys only)."""
         path = member.path()
-        lines = ["corba.nameservers: %s" % self.naming, "corba.endpoints: 127.0.0.1:",
+        lines = ["corba.nameservers: %s" % self.naming,
+                 "corba.endpoints: 127.0.0.1:, giop:unix:",      # as the project's rtc.conf
                  "naming.formats: %s" % self.naming_format, "logger.enable: YES",
                  "logger.file_name: stdout", "logger.log_level: INFO",
                  "exec_cxt.periodic.rate: %g" % (member.rate or self.rate),

@@ -1,7 +1,24 @@
 """Shared fixtures: a real naming service and cleanup of every process a test starts."""
+import os
+import shutil
+import tempfile
+
 import pytest
 
 import rtsupport
+
+
+@pytest.fixture(scope="session", autouse=True)
+def unix_socket_directory():
+    """omniORB's Unix-domain sockets (rtc.conf publishes ``giop:unix:``) in a directory of
+    this session, removed at its end: omniORB reads ``ORBunixTransportDirectory`` from the
+    environment, which every child inherits, so the sockets of processes a test kills do
+    not pile up in /tmp/omni-$USER."""
+    path = tempfile.mkdtemp(prefix="omni-unix-")
+    os.environ["ORBunixTransportDirectory"] = path
+    yield path
+    del os.environ["ORBunixTransportDirectory"]
+    shutil.rmtree(path, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -25,6 +25,8 @@ LOCAL_ONLY = DEFAULT_ARGS + ' -ORBserverTransportRule "localhost tcp"' \
 LAB_STAND_IN = DEFAULT_ARGS + ' -ORBserverTransportRule "localhost tcp"' \
                               ' -ORBserverTransportRule "127.0.0.2/255.255.255.255 tcp"' \
                               ' -ORBserverTransportRule "* none"'
+LOCAL_ONLY_WITH_UNIX = DEFAULT_ARGS + ' -ORBserverTransportRule "localhost unix,tcp"' \
+                                      ' -ORBserverTransportRule "* none"'
 ONLY_127_0_0_2 = DEFAULT_ARGS + ' -ORBserverTransportRule "127.0.0.2/255.255.255.255 tcp"' \
                                 ' -ORBserverTransportRule "* none"'
 
@@ -53,10 +55,11 @@ def giop_probe(port, source, host="127.0.0.1"):
     return "answered"
 
 
-def _start(processes, naming, tmp_path, args, endpoint_host="127.0.0.1"):
+def _start(processes, naming, tmp_path, args, endpoint_host="127.0.0.1", unix=False):
     port = free_port()
+    endpoints = "%s:%d" % (endpoint_host, port) + (", giop:unix:" if unix else "")
     comp = Component(processes, tmp_path, naming, WRAPPER, wait=False, extra=[
-        "corba.endpoints: %s:%d" % (endpoint_host, port), "corba.args: %s" % args])
+        "corba.endpoints: %s" % endpoints, "corba.args: %s" % args])
     comp.wait_for(r"RH_HandCtrlWrapper0 registered as")   # its client side is not restricted
     comp.orb_port = port
     return comp
@@ -108,6 +111,24 @@ def test_server_transport_rules_decide_who_may_connect(processes, naming, tmp_pa
     refused = client != "answered"
     result = rtshell("rtcat", comp.path(), check=False, timeout=60)
     assert (result.returncode != 0) == refused, (result.stdout, result.stderr)
+    assert comp.process.alive() and "Traceback" not in comp.output()
+
+
+@pytest.mark.parametrize("args, client", [
+    (LOCAL_ONLY_WITH_UNIX, "answered"),
+    (LOCAL_ONLY, "refused: COMM_FAILURE"),     # the rule must name unix as well
+], ids=["unix-and-tcp-rule", "tcp-only-rule"])
+def test_local_only_with_the_unix_endpoint_of_the_projects_rtc_conf(processes, naming, tmp_path,
+                                                                    args, client):
+    """The project's rtc.conf publishes giop:unix: too, which omniORB clients on this host
+    (this one, rtshell) choose: a local-only rule has to admit unix, and TCP from another
+    address stays refused."""
+    comp = _start(processes, naming, tmp_path, args, unix=True)
+    assert giop_probe(comp.orb_port, "127.0.0.1") == "answered"
+    assert giop_probe(comp.orb_port, "127.0.0.2") == "refused"
+    assert _can_command(comp) == client
+    result = rtshell("rtcat", comp.path(), check=False, timeout=60)
+    assert (result.returncode == 0) == (client == "answered"), (result.stdout, result.stderr)
     assert comp.process.alive() and "Traceback" not in comp.output()
 
 
