@@ -347,7 +347,7 @@ class DataPath:
             try:
                 rh.check_finite(values, port)
                 self._check_plausible(port, values)
-                problem = "a value outside the plausible bounds"   # not reached: same bounds
+                problem = "a value outside the plausible bounds"  # the same bounds as above
             except rh.PortDataError as err:
                 problem = str(err)
         self.dropped[port] += 1
