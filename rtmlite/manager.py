@@ -21,6 +21,7 @@ import sys
 import threading
 import time
 
+from omniORB import CORBA
 from rtctree.rtc import RTC
 
 from rtmlite import naming
@@ -269,6 +270,44 @@ def orb_args(config):
     return args
 
 
+def _without_unix_endpoints(args):
+    out, unix = [], []
+    pairs = iter(args)
+    for arg in pairs:
+        if arg == "-ORBendPoint":
+            value = next(pairs, "")
+            (unix if value.startswith("giop:unix:") else out).extend([arg, value])
+        else:
+            out.append(arg)
+    return out, unix[1::2]
+
+
+def _init_orb(args):
+    """The ORB with these args. A Unix-domain endpoint omniORB cannot create (its socket
+    directory, /tmp/omni-$USER or ORBunixTransportDirectory, not writable) is left out
+    with a warning: TCP still serves every peer. Any other endpoint that cannot be opened
+    is a ConfigError naming the arguments."""
+    log.debug("ORB arguments: %s", args)
+    try:
+        return _orb.init(args)
+    except CORBA.INITIALIZE as err:
+        failure = err
+    others, unix = _without_unix_endpoints(args)
+    if unix:
+        try:
+            orb = _orb.init(others)
+        except CORBA.INITIALIZE:
+            pass                    # not (only) the Unix-domain endpoint: report them all
+        else:
+            log.warning("corba.endpoints: omniORB cannot create the Unix-domain endpoint %s "
+                        "(is its socket directory, /tmp/omni-$USER or "
+                        "ORBunixTransportDirectory, writable?); continuing without it",
+                        ", ".join(unix))
+            return orb
+    raise ConfigError("corba.endpoints/corba.args: the ORB cannot open its endpoints (%s): %s "
+                      "(address in use or not of this host?)" % (" ".join(args), failure))
+
+
 def format_name(fmt, props, config):
     """Expand OpenRTM's naming tokens (%n %t %m %v %V %c %h %M %p %i %N %%, ${VAR}, $(VAR))."""
     instance = props.getProperty("instance_name")
@@ -425,10 +464,8 @@ class Manager:
                  self._config.getProperty("config_file") or "(defaults)")
         for message in unsupported_settings(self._config):
             log.warning("%s", message)
-        args = orb_args(self._config)
-        log.debug("ORB arguments: %s", args)
         try:
-            self._orb = _orb.init(args)
+            self._orb = _init_orb(orb_args(self._config))
         except Exception:
             self._remove_log_handlers()
             raise

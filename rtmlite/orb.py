@@ -17,9 +17,14 @@ def init(args=()):
     global _orb, _poa
     with _lock:
         if _orb is None:
-            _orb = CORBA.ORB_init(["rtmlite"] + list(args), CORBA.ORB_ID)
-            _poa = _orb.resolve_initial_references("RootPOA")
-            _poa._get_the_POAManager().activate()
+            orb_ = CORBA.ORB_init(["rtmlite"] + list(args), CORBA.ORB_ID)
+            try:    # omniORB opens the endpoints here: INITIALIZE when one cannot be made
+                poa_ = orb_.resolve_initial_references("RootPOA")
+                poa_._get_the_POAManager().activate()
+            except Exception:
+                orb_.destroy()      # so that init() can be called again with other args
+                raise
+            _orb, _poa = orb_, poa_
         return _orb
 
 

@@ -2,6 +2,7 @@
 module preloaded, and Probe.py started directly), driven by rtshell-aist as a user would."""
 import os
 import signal
+import socket
 import sys
 
 import pytest
@@ -311,6 +312,32 @@ def test_naming_service_started_late_and_restarted(tmp_path, processes):
         assert "Probe0.rtc" in rtshell("rtls", root + "/").stdout
     finally:
         service.stop()
+
+
+def test_a_unix_endpoint_that_cannot_be_made_is_left_out(tmp_path, processes, naming_service):
+    """giop:unix: (the project's rtc.conf) with a socket directory omniORB cannot create:
+    a warning, and the component serves over TCP."""
+    conf = rtc_conf(tmp_path, naming_service, extra="corba.endpoints: 127.0.0.1:, giop:unix:\n")
+    env = dict(EMBEDDED, ORBunixTransportDirectory=str(tmp_path / "missing" / "omni"))
+    proc = Watched(processes.start([sys.executable, "-m", "rtmlite.rtcd", "-f", conf], env=env))
+    proc.wait_for("Probe0 registered as")
+    assert "cannot create the Unix-domain endpoint giop:unix:" in proc.process.output()
+    cat = rtshell("rtcat", "/%s/%s.host_cxt/Probe0.rtc" % (naming_service.address, HOST))
+    assert "Probe0" in cat.stdout
+
+
+def test_an_endpoint_in_use_gives_a_clear_message(tmp_path, processes, naming_service):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        conf = rtc_conf(tmp_path, naming_service, extra="corba.endpoints: 127.0.0.1:%d\n" % port)
+        proc = processes.start([sys.executable, "-m", "rtmlite.rtcd", "-f", conf], env=EMBEDDED)
+        assert proc.popen.wait(20) == 2
+    assert ("rtmlite-rtcd: corba.endpoints/corba.args: the ORB cannot open its endpoints "
+            "(-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0 -ORBendPoint "
+            "giop:tcp:127.0.0.1:%d)" % port) in proc.output()
+    assert "Traceback" not in proc.output()
 
 
 def test_bad_rtc_conf_gives_a_clear_message(tmp_path, processes):
