@@ -62,15 +62,18 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0)
 
 def proc_cpu_s(pid):
     """utime + stime of every thread of pid, in seconds."""
-    return proc_cpu_s_path("/proc/%d/stat" % pid)
+    return _cpu_s(_stat_fields("/proc/%d/stat" % pid))
 
 
-def thread_cpu_s(pid):
-    """{tid: utime + stime in seconds} for every thread of pid right now."""
+def thread_stats(pid):
+    """{tid: (utime + stime in seconds, scheduling)} for every thread of pid right now, from
+    one read of each /proc/<pid>/task/<tid>/stat; scheduling is "fifo 10" / "other" (policy
+    and rt_priority): it shows what --chrt and --ec-priority really applied."""
     out = {}
     for tid in os.listdir("/proc/%d/task" % pid):
         try:
-            out[int(tid)] = proc_cpu_s_path("/proc/%d/task/%s/stat" % (pid, tid))
+            fields = _stat_fields("/proc/%d/task/%s/stat" % (pid, tid))
+            out[int(tid)] = (_cpu_s(fields), _scheduling(fields))
         except (OSError, ValueError, IndexError):
             pass  # the thread ended
     return out
@@ -79,25 +82,19 @@ def thread_cpu_s(pid):
 _POLICY_NAMES = {0: "other", 1: "fifo", 2: "rr", 3: "batch", 5: "idle", 6: "deadline"}
 
 
-def thread_scheduling(pid):
-    """{tid: "fifo 10" / "other"} for every thread of pid (policy and rt_priority of
-    /proc/<pid>/task/<tid>/stat): shows what --chrt and --ec-priority really applied."""
-    out = {}
-    for tid in os.listdir("/proc/%d/task" % pid):
-        try:
-            with open("/proc/%d/task/%s/stat" % (pid, tid), encoding="ascii") as f:
-                fields = f.read().rpartition(")")[2].split()
-        except OSError:
-            continue    # the thread ended
-        policy, priority = _POLICY_NAMES.get(int(fields[38]), fields[38]), int(fields[37])
-        out[int(tid)] = "%s %d" % (policy, priority) if priority else policy
-    return out
-
-
-def proc_cpu_s_path(path):
+def _stat_fields(path):
+    """The fields of a /proc stat file after the command name (field 3 on)."""
     with open(path, encoding="ascii") as f:
-        fields = f.read().rpartition(")")[2].split()
+        return f.read().rpartition(")")[2].split()
+
+
+def _cpu_s(fields):
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def _scheduling(fields):
+    policy, priority = _POLICY_NAMES.get(int(fields[38]), fields[38]), int(fields[37])
+    return "%s %d" % (policy, priority) if priority else policy
 
 
 def proc_rss_kib(pid):
@@ -113,8 +110,7 @@ class ProcSampler:
         self.pid, self.interval = pid, interval
         self.thread_names = thread_names or {}
         self.samples = []  # (monotonic s, cpu s, rss KiB)
-        self.threads = []  # ({tid: cpu s} at the start, at the end)
-        self.scheduling = {}  # {tid: policy [priority]} at the end
+        self.threads = []  # ({tid: (cpu s, scheduling)} at the start, at the end)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="sampler-%d" % pid, daemon=True)
 
@@ -129,7 +125,7 @@ class ProcSampler:
             self.sample()
 
     def __enter__(self):
-        self.threads.append(thread_cpu_s(self.pid))
+        self.threads.append(thread_stats(self.pid))
         self.sample()
         self._thread.start()
         return self
@@ -139,8 +135,7 @@ class ProcSampler:
         self._thread.join()
         self.sample()
         try:
-            self.threads.append(thread_cpu_s(self.pid))
-            self.scheduling = thread_scheduling(self.pid)
+            self.threads.append(thread_stats(self.pid))
         except OSError:
             pass
 
@@ -154,10 +149,13 @@ class ProcSampler:
         threads = []
         if len(self.threads) == 2:
             begin, end = self.threads
-            for tid in sorted(end, key=lambda t: begin.get(t, 0.0) - end[t]):
+
+            def used(tid):
+                return end[tid][0] - begin.get(tid, (0.0, ""))[0]
+            for tid in sorted(end, key=used, reverse=True):
                 threads.append({"tid": tid, "name": self.thread_names.get(tid, "?"),
-                                "cpu_pct": (end[tid] - begin.get(tid, 0.0)) / (t1 - t0) * 100.0,
-                                "scheduling": self.scheduling.get(tid, "?")})
+                                "cpu_pct": used(tid) / (t1 - t0) * 100.0,
+                                "scheduling": end[tid][1]})
         return {
             "cpu_pct": (c1 - c0) / (t1 - t0) * 100.0,
             "threads": threads,
