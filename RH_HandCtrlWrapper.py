@@ -2,7 +2,7 @@
 """RH_HandCtrlWrapper: the RT-Component that controls the open/close velocity of the
 gripper of the NEDO Reference Hardware (RH) arm, used together with an RMRC component.
 
-Ports (spec 3.1, all ``RTC::TimedDoubleSeq``; n = ``jointnum``):
+Ports (docs/spec.md §3.1, all ``RTC::TimedDoubleSeq``; n = ``jointnum``):
 
     InPort  JointVel      n    joint velocities [rad/s] from RMRC
     InPort  ThPos         n+1  joint angles [rad], then the gripper width [length_unit]

@@ -87,8 +87,8 @@ class Joint:
                              f"got {self.lower_limit!r}, {self.upper_limit!r}")
 
 
-# The kinds are the spec's (§2); the limits are assumptions: turn joints ±π, the shoulder
-# bend (J2) ±π/2, the elbow and wrist bends (J3, J5) ±2.0 rad.
+# The kinds are the spec's (docs/spec.md §2); the limits are assumptions: turn joints ±π,
+# the shoulder bend (J2) ±π/2, the elbow and wrist bends (J3, J5) ±2.0 rad.
 RH_JOINTS: tuple[Joint, ...] = (
     Joint("J1", "turn", -math.pi, math.pi),
     Joint("J2", "bend", -math.pi / 2, math.pi / 2),

@@ -1,6 +1,6 @@
 """The ``corba_cdr`` payload: bare CDR of the data struct in the negotiated byte order.
 
-Protocol doc §5: the octets are what ``omniORB.cdrMarshal(tc, value, little)`` returns
+docs/openrtm-wire.md §5: the octets are what ``omniORB.cdrMarshal(tc, value, little)`` returns
 *with* the endian argument (no encapsulation octet, alignment from offset 0, padding
 content unspecified); OpenRTM C++ and Python produce the same bytes. §4.6: the byte
 order is the first item of ``dataport.serializer.cdr.endian``.

@@ -1,6 +1,6 @@
 """Configuration sets and bound parameters (OpenRTM's ConfigAdmin) and the
 ``SDOPackage::Configuration`` servant that rtconf, rtcryo, rtresurrect and
-RTSystemEditor talk to (protocol doc §7).
+RTSystemEditor talk to (docs/openrtm-wire.md §7).
 
 Sets live in the component's property tree under ``conf.<set>.<param>``; every value is
 a string. A bound parameter is OpenRTM-Python's one-element list ``[value]`` whose

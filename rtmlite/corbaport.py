@@ -1,4 +1,4 @@
-"""Service ports: provided and required CORBA interfaces (protocol doc §6).
+"""Service ports: provided and required CORBA interfaces (docs/openrtm-wire.md §6).
 
 A provider's object reference is created once, at registration, in a POA of ours with
 user-assigned ids, so its IOR never changes; the servant is activated under that id

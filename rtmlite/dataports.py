@@ -1,4 +1,4 @@
-"""InPort / OutPort with OpenRTM's ``corba_cdr`` transport, push and pull (protocol doc §4, §5).
+"""InPort / OutPort with OpenRTM's ``corba_cdr`` transport, push and pull (docs/openrtm-wire.md §4, §5).
 
 Push: the InPort publishes one ``OpenRTM::InPortCdr`` servant per connector; the OutPort
 calls ``put`` on it. Pull: the OutPort publishes one ``OpenRTM::OutPortCdr`` servant per

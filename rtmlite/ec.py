@@ -1,5 +1,5 @@
 """The periodic execution context: one thread that ticks the state machines of its member
-components at a fixed rate (protocol doc §2, §8).
+components at a fixed rate (docs/openrtm-wire.md §2, §8).
 
 Scheduling keeps **absolute deadlines** on ``time.monotonic()``: deadline k+1 = deadline k +
 period, so sleeping late or a slow tick never shifts the phase (OpenRTM-Python instead

@@ -1,4 +1,4 @@
-"""RTC::PortService with OpenRTM's connect/disconnect protocol (protocol doc §1.4, §4.2, §4.7).
+"""RTC::PortService with OpenRTM's connect/disconnect protocol (docs/openrtm-wire.md §1.4, §4.2, §4.7).
 
 A connection is negotiated by passing the ConnectorProfile down the list of ports:
 ``connect`` (on any port) calls ``ports[0].notify_connect``; each port publishes its

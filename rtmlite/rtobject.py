@@ -1,6 +1,6 @@
 """The component base class: an ``OpenRTM::DataFlowComponent`` servant with the SDO and
 Configuration interfaces tools use, its owned periodic EC, ports and bound configuration
-(protocol doc §1.2, §1.3, §2, §7).
+(docs/openrtm-wire.md §1.2, §1.3, §2, §7).
 
 A component written for OpenRTM-aist-Python subclasses ``DataFlowComponentBase`` and
 overrides the ``on*`` callbacks; the CORBA operations (``on_execute`` …) wrap them as

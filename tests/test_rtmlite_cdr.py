@@ -1,4 +1,4 @@
-"""corba_cdr payload bytes (protocol doc §5) and endian negotiation (§4.6)."""
+"""corba_cdr payload bytes (docs/openrtm-wire.md §5) and endian negotiation (§4.6)."""
 import struct
 
 import pytest
@@ -59,8 +59,7 @@ def test_openrtm_bytes_decode_whatever_the_padding(little, wire):
 
 @pytest.mark.parametrize("value, hexbytes, pads", [
     (RTC.TimedLong(RTC.Time(1, 2), 3), "01 00 00 00 02 00 00 00 03 00 00 00", ()),
-    # §5.2's table shows 4 pad bytes before the double here; that contradicts §5.1 (alignment
-    # from offset 0: the double at offset 8 is already aligned) and what cdrMarshal emits.
+    # No padding (§5.1, alignment from offset 0): the double at offset 8 is already aligned.
     (RTC.TimedDouble(RTC.Time(1, 2), 1.0), "01 00 00 00 02 00 00 00 00 00 00 00 00 00 f0 3f", ()),
     (RTC.TimedString(RTC.Time(1, 2), "ab"), "01 00 00 00 02 00 00 00 03 00 00 00 61 62 00", ()),
     (RTC.TimedLongSeq(RTC.Time(1, 2), [7, 8]),

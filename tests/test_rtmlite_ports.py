@@ -1,4 +1,4 @@
-"""rtmlite data and service ports over a real ORB on 127.0.0.1 (protocol doc §4, §6).
+"""rtmlite data and service ports over a real ORB on 127.0.0.1 (docs/openrtm-wire.md §4, §6).
 
 Peers are our own ports, hand-written omniORBpy servants (``PeerPort``, ``Recorder``:
 plain skeleton code, no rtmlite), and the same servants in a child process that is
@@ -507,7 +507,7 @@ def test_foreign_inport_published_as_ref_or_with_a_mangled_ref(ports, publish):
     ref = activate(recorder)
     if publish == "ref_only":
         published = {"dataport.corba_cdr.inport_ref": CORBA.Any(OpenRTM._tc_InPortCdr, ref)}
-    else:  # what OpenRTM-aist-Python 2.x does to *_ref values (protocol doc §4.3)
+    else:  # what OpenRTM-aist-Python 2.x does to *_ref values (docs/openrtm-wire.md §4.3)
         published = {INPORT_IOR: CORBA.ORB_init([], CORBA.ORB_ID).object_to_string(ref),
                      "dataport.corba_cdr.inport_ref": "<OpenRTM._objref_InPortCdr object at 0x7f>"}
     peer = make_peer(publish=published)
