@@ -6,8 +6,12 @@ connect at all. Shown with two loopback addresses: every client here connects fr
 
 The configurations are those of docs/reliability.md: local-only (``localhost``), and the
 lab network one, where 127.0.0.2 stands in for the lab subnet."""
+import os
+import re
 import socket
 import struct
+import subprocess
+import sys
 
 import pytest
 from omniORB import CORBA
@@ -17,7 +21,9 @@ import gripper_logic as gl
 import rtsupport
 from rtsupport import free_port, rtshell
 from test_reliability_support import (  # noqa: F401  (fixtures)
-    WRAPPER, Component, client_orb, naming, resolve, service)
+    WRAPPER, Component, client_orb, naming, orb, resolve, service)
+
+CATIOR = os.path.join(os.path.dirname(rtsupport.OMNINAMES), "catior")
 
 DEFAULT_ARGS = "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"   # OpenRTM's
 LOCAL_ONLY = DEFAULT_ARGS + ' -ORBserverTransportRule "localhost tcp"' \
@@ -32,9 +38,8 @@ ONLY_127_0_0_2 = DEFAULT_ARGS + ' -ORBserverTransportRule "127.0.0.2/255.255.255
 
 
 def giop_probe(port, source, host="127.0.0.1"):
-    """Send a GIOP 1.0 LocateRequest from ``source`` to ``host:port``: "answered" when the
-    ORB replies (a LocateReply), "refused" when it closes or resets the connection,
-    "unreachable" when nothing listens there."""
+    """A GIOP LocateRequest from ``source`` to ``host:port`` (see _locate); "unreachable"
+    when nothing listens there."""
     with socket.socket() as sock:
         sock.settimeout(5.0)
         sock.bind((source, 0))
@@ -42,12 +47,27 @@ def giop_probe(port, source, host="127.0.0.1"):
             sock.connect((host, port))
         except ConnectionRefusedError:
             return "unreachable"
-        body = struct.pack("<II", 7, 1) + b"x"      # request id 7, object key "x"
-        try:
-            sock.sendall(b"GIOP\x01\x00\x01\x03" + struct.pack("<I", len(body)) + body)
-            reply = sock.recv(64)
-        except ConnectionResetError:
-            return "refused"
+        return _locate(sock)
+
+
+def unix_probe(path):
+    """A GIOP LocateRequest on the Unix-domain socket ``path`` (see _locate)."""
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.settimeout(5.0)
+        sock.connect(path)
+        return _locate(sock)
+
+
+def _locate(sock):
+    """Send a GIOP 1.0 LocateRequest on a connected socket: "answered" when the ORB replies
+    (a LocateReply), "refused" when it closes or resets the connection (before or after
+    the request got through)."""
+    body = struct.pack("<II", 7, 1) + b"x"      # request id 7, object key "x"
+    try:
+        sock.sendall(b"GIOP\x01\x00\x01\x03" + struct.pack("<I", len(body)) + body)
+        reply = sock.recv(64)
+    except (ConnectionResetError, BrokenPipeError):
+        return "refused"
     if not reply:
         return "refused"
     assert reply[:4] == b"GIOP" and reply[7] == 4, reply   # a LocateReply
@@ -55,14 +75,28 @@ def giop_probe(port, source, host="127.0.0.1"):
     return "answered"
 
 
-def _start(processes, naming, tmp_path, args, endpoint_host="127.0.0.1", unix=False):
+def _start(processes, naming, tmp_path, args, endpoint_host="127.0.0.1", unix_directory=None):
+    """The wrapper with these ORB args; ``unix_directory``: also rtc.conf's ``giop:unix:``
+    endpoint, its socket in that directory (ORBunixTransportDirectory)."""
     port = free_port()
-    endpoints = "%s:%d" % (endpoint_host, port) + (", giop:unix:" if unix else "")
-    comp = Component(processes, tmp_path, naming, WRAPPER, wait=False, extra=[
+    endpoints = "%s:%d" % (endpoint_host, port) + (", giop:unix:" if unix_directory else "")
+    env = {"ORBunixTransportDirectory": unix_directory} if unix_directory else None
+    comp = Component(processes, tmp_path, naming, WRAPPER, wait=False, env=env, extra=[
         "corba.endpoints: %s" % endpoints, "corba.args: %s" % args])
     comp.wait_for(r"RH_HandCtrlWrapper0 registered as")   # its client side is not restricted
     comp.orb_port = port
     return comp
+
+
+def _published_unix_socket(comp):
+    """The Unix-domain address in the component's IOR (omniORB's TAG_OMNIORB_UNIX_TRANS,
+    read by omniORB's catior): (host name, socket path)."""
+    ior = orb().object_to_string(resolve(comp.naming.address, comp.instance))
+    listing = subprocess.run([CATIOR, ior], capture_output=True, text=True, timeout=30,
+                             check=True).stdout
+    match = re.search(r"TAG_OMNIORB_UNIX_TRANS (\S+) (\S+)", listing)
+    assert match, listing
+    return match.group(1), match.group(2)
 
 
 def _can_command(comp):
@@ -114,21 +148,72 @@ def test_server_transport_rules_decide_who_may_connect(processes, naming, tmp_pa
     assert comp.process.alive() and "Traceback" not in comp.output()
 
 
-@pytest.mark.parametrize("args, client", [
-    (LOCAL_ONLY_WITH_UNIX, "answered"),
-    (LOCAL_ONLY, "refused: COMM_FAILURE"),     # the rule must name unix as well
-], ids=["unix-and-tcp-rule", "tcp-only-rule"])
-def test_local_only_with_the_unix_endpoint_of_the_projects_rtc_conf(processes, naming, tmp_path,
-                                                                    args, client):
-    """The project's rtc.conf publishes giop:unix: too, which omniORB clients on this host
-    (this one, rtshell) choose: a local-only rule has to admit unix, and TCP from another
-    address stays refused."""
-    comp = _start(processes, naming, tmp_path, args, unix=True)
+FRESH_CLIENT = """
+import sys
+from omniORB import CORBA
+from rtctree.rtc import RTC
+orb = CORBA.ORB_init(["fresh-client"], CORBA.ORB_ID)
+try:
+    orb.string_to_object(sys.argv[1])._narrow(RTC.RTObject).get_owned_contexts()
+except CORBA.SystemException as err:
+    sys.exit("refused: %s" % type(err).__name__)
+print("answered")
+"""
+
+
+def _fresh_client(comp, rule):
+    """One call on the component from a new omniORBpy process whose clientTransportRule
+    is ``rule`` (omniORB reads ``ORBclientTransportRule`` from the environment; omniORB's
+    default is ``* unix,ssl,tcp``): "answered" or "refused: <exception>"."""
+    ior = orb().object_to_string(resolve(comp.naming.address, comp.instance))
+    result = subprocess.run([sys.executable, "-c", FRESH_CLIENT, ior], capture_output=True,
+                            text=True, timeout=60, cwd=rtsupport.REPO,
+                            env=rtsupport.child_env(ORBclientTransportRule=rule))
+    return (result.stdout + result.stderr).strip()
+
+
+def test_local_only_rule_naming_unix_admits_every_client_on_the_host(
+        processes, naming, tmp_path, unix_socket_directory):
+    """The project's rtc.conf publishes giop:unix: too. omniORB puts it in the IOR with this
+    host's name, and omniORB clients with the same host name try it first: with
+    ``"localhost unix,tcp"`` both transports are admitted, so every client gets through;
+    TCP from another address stays refused."""
+    comp = _start(processes, naming, tmp_path, LOCAL_ONLY_WITH_UNIX,
+                  unix_directory=unix_socket_directory)
+    host, path = _published_unix_socket(comp)
+    assert host == socket.gethostname()
+    assert unix_probe(path) == "answered"
     assert giop_probe(comp.orb_port, "127.0.0.1") == "answered"
     assert giop_probe(comp.orb_port, "127.0.0.2") == "refused"
-    assert _can_command(comp) == client
+    assert _can_command(comp) == "answered"
+    assert _fresh_client(comp, "* unix") == "answered"
+    assert _fresh_client(comp, "* tcp") == "answered"
     result = rtshell("rtcat", comp.path(), check=False, timeout=60)
-    assert (result.returncode == 0) == (client == "answered"), (result.stdout, result.stderr)
+    assert result.returncode == 0, (result.stdout, result.stderr)
+    assert comp.process.alive() and "Traceback" not in comp.output()
+
+
+def test_tcp_only_rule_with_the_unix_endpoint_refuses_unix_and_so_fails_at_random(
+        processes, naming, tmp_path, unix_socket_directory, monkeypatch):
+    """With ``"localhost tcp"`` alone, omniORB accepts each Unix-domain connection and
+    then closes it unanswered. A default omniORB client on this host tries the Unix
+    address first; if its request is out before the close, the call fails with
+    COMM_FAILURE (completion MAYBE: omniORB does not resend it); if the close comes
+    first, the send fails (completion NO) and omniORB resends the call over TCP, which is
+    answered. Which one comes first is timing, and each new connection starts from the
+    Unix address again. Only what does not depend on it is asserted exactly."""
+    comp = _start(processes, naming, tmp_path, LOCAL_ONLY, unix_directory=unix_socket_directory)
+    host, path = _published_unix_socket(comp)
+    assert host == socket.gethostname()
+    assert unix_probe(path) == "refused"
+    assert giop_probe(comp.orb_port, "127.0.0.1") == "answered"
+    assert giop_probe(comp.orb_port, "127.0.0.2") == "refused"
+    assert _fresh_client(comp, "* unix") == "refused: COMM_FAILURE"
+    assert _fresh_client(comp, "* tcp") == "answered"
+    monkeypatch.setenv("ORBclientTransportRule", "* tcp")
+    result = rtshell("rtcat", comp.path(), check=False, timeout=60)
+    assert result.returncode == 0, (result.stdout, result.stderr)
+    assert _can_command(comp) in ("answered", "refused: COMM_FAILURE")    # the race
     assert comp.process.alive() and "Traceback" not in comp.output()
 
 
