@@ -4,7 +4,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-fast bench clean
 
 $(STAMP): setup.py pyproject.toml idl/ComToolCtrl.idl
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
@@ -16,6 +16,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest
+
+# the pure tier only (tests/pure/: no omniORB, no processes), in seconds
+test-fast: $(STAMP)
+	$(VENV)/bin/python -m pytest tests/pure
 
 bench: $(STAMP)
 	$(VENV)/bin/python -m bench

@@ -62,7 +62,7 @@ setup(
         "pyserial",
         "matplotlib",  # the demo's PNG plot
     ],
-    extras_require={"test": ["pytest", "hypothesis"]},
+    extras_require={"test": ["pytest", "pytest-timeout", "hypothesis"]},
     entry_points={
         "console_scripts": [
             "rtmlite-rtcd = rtmlite.rtcd:run",

@@ -1,11 +1,25 @@
-"""Shared fixtures: a real naming service and cleanup of every process a test starts."""
+"""Shared fixtures: a real naming service, cleanup of every process a test starts, the ORBs
+of the test process; and the tiers (markers ``pure`` and ``integration``, by directory).
+
+Nothing here imports omniORB at collection: the pure tier (tests/pure/) runs without it, so
+the helpers that need it (rtsupport, corba_peer, rh_client) are imported in the fixtures.
+"""
 import os
+import pathlib
 import shutil
 import tempfile
 
 import pytest
 
-import rtsupport
+PURE_TIER = pathlib.Path(__file__).resolve().parent / "pure"
+
+
+@pytest.hookimpl(tryfirst=True)   # before ``-m`` selects by marker
+def pytest_collection_modifyitems(items):
+    """Tests under tests/pure/ are the ``pure`` tier, every other one ``integration``."""
+    for item in items:
+        pure = item.path.resolve().is_relative_to(PURE_TIER)
+        item.add_marker(pytest.mark.pure if pure else pytest.mark.integration)
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -24,6 +38,7 @@ def unix_socket_directory():
 @pytest.fixture(scope="session")
 def naming_service():
     """One omniNames for the session, on a free loopback port."""
+    import rtsupport
     service = rtsupport.NamingService().start()
     yield service
     service.stop()
@@ -32,6 +47,7 @@ def naming_service():
 @pytest.fixture
 def fresh_naming_service():
     """An omniNames of this test's own (for tests that restart or inspect it)."""
+    import rtsupport
     service = rtsupport.NamingService().start()
     yield service
     service.stop()
@@ -40,6 +56,42 @@ def fresh_naming_service():
 @pytest.fixture
 def processes():
     """Start child processes with processes.start(argv, ...); all are stopped at teardown."""
+    import rtsupport
+    started = rtsupport.Processes()
+    yield started
+    started.stop_all()
+
+
+@pytest.fixture(scope="module")
+def orb():
+    """rh_client's ORB (the one rh-gripper and the system launcher use)."""
+    from rh_client import rtc as rtclib
+    return rtclib.get_orb()
+
+
+# ---- the reliability tests: the test process as a plain omniORBpy peer (corba_peer) -------
+
+@pytest.fixture(scope="module")
+def client_orb():
+    """The test process's ORB for one module, destroyed after the module's processes."""
+    import corba_peer
+    yield corba_peer.orb()
+    corba_peer.shutdown_orb()
+
+
+@pytest.fixture(scope="module")
+def naming(client_orb):
+    """An omniNames of the module's own: instance names cannot clash with other modules'."""
+    import rtsupport
+    service = rtsupport.NamingService().start()
+    yield service
+    service.stop()
+
+
+@pytest.fixture(scope="module")
+def module_processes(client_orb):
+    """Processes that live for the whole module, stopped (by PID) before its ORB goes."""
+    import rtsupport
     started = rtsupport.Processes()
     yield started
     started.stop_all()

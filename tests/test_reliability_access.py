@@ -16,8 +16,7 @@ from rtctree.rtc import RTC
 import gripper_logic as gl
 import rtsupport
 from rtsupport import free_port, rtshell
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    WRAPPER, Component, client_orb, naming, resolve, service)
+from corba_peer import WRAPPER, Component, resolve, service
 
 DEFAULT_ARGS = "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"   # OpenRTM's
 LOCAL_ONLY = DEFAULT_ARGS + ' -ORBserverTransportRule "localhost tcp"' \

@@ -9,8 +9,7 @@ from rtctree.rtc import RTC, SDOPackage
 import RH_HandCtrlWrapper as w
 import rh_hardware as rh
 from rtsupport import rtshell, wait_until
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    WRAPPER, Component, Injector, Tap, client_orb, module_processes, naming, service, thpos)
+from corba_peer import WRAPPER, Component, Injector, Tap, service, thpos
 
 BAD = [  # (parameter, value, why: a regular expression of how the message says it)
     ("max_width", "-0.01", "must be > 0"),

@@ -11,9 +11,7 @@ from rtctree.rtc import RTC
 
 import gripper_logic as gl
 from rtsupport import wait_until
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    FAULT_WIDTH, N, WRAPPER, Component, Feeder, Injector, Tap, client_orb, module_processes,
-    naming, service, thpos)
+from corba_peer import FAULT_WIDTH, N, WRAPPER, Component, Feeder, Injector, Tap, service, thpos
 
 RATE = 2000.0          # Hz: fast cycles; the logic is rate-independent
 CYCLES = 1000

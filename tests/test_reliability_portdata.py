@@ -17,9 +17,9 @@ import RH_HandCtrlWrapper as w
 import gripper_logic as gl
 import rh_hardware as rh
 from rtsupport import wait_until
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    N, WRAPPER, Component, Injector, PeerPort, Tap, client_orb, data_properties, encode,
-    module_processes, naming, nv, nv_dict, orb, thpos)
+from corba_peer import (
+    N, WRAPPER, Component, Injector, PeerPort, Tap, data_properties, encode, nv, nv_dict, orb,
+    thpos)
 
 GOOD_JV = [0.1] * N
 GOOD_WIDTH = 0.035

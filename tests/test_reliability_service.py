@@ -12,9 +12,7 @@ from rtctree.rtc import RTC
 
 import gripper_logic as gl
 from rtsupport import wait_until
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    FAULT_WIDTH, UNIT, WRAPPER, Component, Injector, Tap, client_orb, link, module_processes,
-    naming, service, thpos)
+from corba_peer import FAULT_WIDTH, UNIT, WRAPPER, Component, Injector, Tap, link, service, thpos
 
 OPS = ("gripper_open", "gripper_close", "gripper_stop", "get_cond", "get_mode")
 ANSWERS = {  # what each operation may answer once the width is known, while ACTIVE

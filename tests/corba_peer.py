@@ -1,4 +1,5 @@
-"""Shared helpers of the reliability tests (``tests/test_reliability_*.py``); no tests here.
+"""The test process as an OpenRTM peer of component processes (the reliability tests'
+helpers; their fixtures are in conftest.py).
 
 Real processes only: each component runs in ``python -m rtmlite.rtcd -f <rtc.conf>`` of its
 own (the way rtcd runs it), registered in an omniNames of the test module's own. The test
@@ -15,7 +16,6 @@ import time
 
 import CosNaming
 import omniORB
-import pytest
 from omniORB import CORBA
 from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
@@ -526,29 +526,3 @@ class Feeder:
         self._stop.set()
         self._thread.join(5.0)
         self.injector.close()
-
-
-# ---- fixtures (import them into a test module by name) -------------------------------------
-
-
-@pytest.fixture(scope="module")
-def client_orb():
-    """The test process's ORB for one module, destroyed after the module's processes."""
-    yield orb()
-    shutdown_orb()
-
-
-@pytest.fixture(scope="module")
-def naming(client_orb):
-    """An omniNames of the module's own: instance names cannot clash with other modules'."""
-    service = rtsupport.NamingService().start()
-    yield service
-    service.stop()
-
-
-@pytest.fixture(scope="module")
-def module_processes(client_orb):
-    """Processes that live for the whole module, stopped (by PID) before its ORB goes."""
-    started = rtsupport.Processes()
-    yield started
-    started.stop_all()
