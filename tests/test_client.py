@@ -16,14 +16,10 @@ from rh_client import cli
 from rh_client import codes
 from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
+from system_probes import connectors
 
 WRAPPER = rhsystem.WRAPPER
 EXIT = cli.EXIT
-
-
-@pytest.fixture(scope="module")
-def orb():
-    return rtclib.get_orb()
 
 
 def gripper(naming, *args, component=WRAPPER):
@@ -38,11 +34,6 @@ def gripper_process(naming, *args):
     return subprocess.Popen([sys.executable, "-m", "rh_client.cli", "--naming", naming] +
                             list(args), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, env=rtsupport.child_env(), cwd=rtsupport.REPO)
-
-
-def connectors(orb, naming, port_name):
-    rtc = rtclib.Naming(orb, naming).find_component(WRAPPER)[1]
-    return rtclib.find_port(rtc, port_name).get_connector_profiles()
 
 
 @pytest.fixture

@@ -8,23 +8,16 @@ import time
 
 import pytest
 
+import openrtm_mixed
 import rtsupport
 from rh_client import cli
 from rh_client import codes
 from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
 from rtctree.rtc import OpenRTM
-
-N = 6
-WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
-GRIP_VEL, MAX_WIDTH, OBJECT = 0.01, 0.07, 0.03
-STALL_TIME = 0.2
-SLACK = 0.35   # s: polling and scheduling on a busy machine
-
-
-@pytest.fixture(scope="module")
-def orb():
-    return rtclib.get_orb()
+from system_probes import (
+    GRIP_VEL, MAX_WIDTH, N, OBJECT, RMRC, SLACK, STALL_TIME, UNIT, WRAPPER, closing_speed,
+    component, service, tap, wait_standby)
 
 
 def start(naming_service, tmp_path, object_width=OBJECT, pattern="zero", overrides=None,
@@ -37,37 +30,33 @@ def start(naming_service, tmp_path, object_width=OBJECT, pattern="zero", overrid
 
 
 @pytest.fixture
-def running(request, naming_service, tmp_path):
-    """The whole system; parametrize indirectly with start()'s keyword arguments."""
-    system = start(naming_service, tmp_path, **getattr(request, "param", {}))
-    yield system
-    system.stop()
+def running(request, naming_service, tmp_path, processes):
+    """The whole system, active; parametrize indirectly with start()'s keyword arguments
+    (``on_each_runtime`` adds the runtime)."""
+    options = dict(getattr(request, "param", {}))
+    if options.pop("runtime", "rtmlite") == "openrtm":
+        if openrtm_mixed.problem():
+            pytest.skip("opt-in run on real OpenRTM-aist-Python: %s" % openrtm_mixed.problem())
+        system = openrtm_mixed.start_mixed(naming_service, tmp_path, processes, **options)
+        try:
+            system.activate()
+            yield system
+        finally:
+            openrtm_mixed.stop_mixed(system)
+    else:
+        system = start(naming_service, tmp_path, **options)
+        yield system
+        system.stop()
 
 
-def component(orb, system, instance):
-    return rtclib.Naming(orb, system.naming).find_component(instance)[1]
-
-
-def tap(orb, system, instance, port, samples=None, subscription="new"):
-    samples = samples or rtclib.Samples()
-    return rtclib.Tap(orb, rtclib.find_port(component(orb, system, instance), port), samples,
-                      subscription=subscription), samples
-
-
-def service(orb, system):
-    return cli.Gripper(orb, system.naming, WRAPPER)
-
-
-def wait_standby(gripper, timeout=15.0):
-    """Seconds until get_mode answers STANDBY."""
-    start_time = time.monotonic()
-    rtsupport.wait_until(lambda: gripper.call("get_mode") == codes.Mode.STANDBY, timeout,
-                         interval=0.005, what="STANDBY")
-    return time.monotonic() - start_time
-
-
-def widths(samples):
-    return [(t, values[2][N]) for t, values in samples.rows()]
+def on_each_runtime(**options):
+    """A scenario every runtime of the wrapper must pass (python-can's back-to-back
+    pattern): on rtmlite, and with the wrapper on OpenRTM-aist-Python (the rest on rtmlite;
+    opt-in, marked ``openrtm``); ``options`` for start()."""
+    return pytest.mark.parametrize("running", [
+        pytest.param(dict(options, runtime="rtmlite"), id="rtmlite"),
+        pytest.param(dict(options, runtime="openrtm"), id="openrtm", marks=pytest.mark.openrtm),
+    ], indirect=True)
 
 
 # ---- the data path --------------------------------------------------------------------
@@ -102,6 +91,7 @@ def test_joint_velocities_pass_through_and_th_is_thposs_angles(orb, running):
 
 # ---- the gripper against the simulated unit --------------------------------------------
 
+@on_each_runtime()
 def test_close_grasps_the_object_and_open_completes(orb, running):
     status_tap, status = tap(orb, running, WRAPPER, "GripperStatus")
     gripper = service(orb, running)
@@ -153,27 +143,6 @@ def test_stop_interrupts_and_nothing_moves_after(orb, running):
         jgv_tap.close()
 
 
-def closing_speed(orb, system, gripper, seconds=0.6):
-    """Measured closing speed [m/s] from ThPos, over ``seconds`` of free motion."""
-    width_tap, width = tap(orb, system, UNIT, "ThPos")
-    try:
-        assert gripper.call("gripper_close") == codes.Result.OK
-        width.wait(lambda v: v and v[-1][2][N] < MAX_WIDTH - 0.003, what="motion")
-        width.clear()
-        width.wait(lambda v: len(v) >= 2 and stamp(v[-1]) - stamp(v[0]) >= seconds,
-                   what="%.1f s of closing" % seconds)
-        assert gripper.call("gripper_stop") == codes.Result.OK
-    finally:
-        width_tap.close()
-    rows = width.values()
-    return (rows[0][2][N] - rows[-1][2][N]) / (stamp(rows[-1]) - stamp(rows[0]))
-
-
-def stamp(value):
-    """A Samples value's timestamp (the sender's clock) in seconds."""
-    return value[0] + value[1] / 1e9
-
-
 @pytest.mark.parametrize("running", [{"object_width": 0.0}], indirect=True)
 def test_rtconf_grip_vel_changes_the_closing_speed(orb, running):
     path = running.path_of(WRAPPER)
@@ -197,8 +166,7 @@ def test_rtconf_grip_vel_changes_the_closing_speed(orb, running):
     assert still == pytest.approx(0.02, rel=0.05)
 
 
-@pytest.mark.parametrize("running", [{"pattern": "constant", "overrides": {
-    RMRC: {"velocity": "0.02"}}}], indirect=True)
+@on_each_runtime(pattern="constant", overrides={RMRC: {"velocity": "0.02"}})
 def test_deactivation_leaves_zero_velocity_on_the_wire(orb, running):
     jgv_tap, jgv = tap(orb, running, WRAPPER, "JointGripVel", subscription="flush")
     status_tap, status = tap(orb, running, WRAPPER, "GripperStatus", subscription="flush")
@@ -222,6 +190,8 @@ def test_deactivation_leaves_zero_velocity_on_the_wire(orb, running):
     assert len(jgv.values()) == count          # nothing written after the zeros
     assert last[2] == [0.0] * (N + 1)
     assert final_status[2][4] == codes.Reason.DEACTIVATED
+    assert "deactivated: gripper stopped, zero velocity sent" in \
+        running.children[WRAPPER].output()
 
 
 # ---- bad input ---------------------------------------------------------------------

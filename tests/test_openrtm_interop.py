@@ -10,6 +10,7 @@ import sys
 import pytest
 
 import rtsupport
+from openrtm_mixed import env_for
 from rtsupport import rtshell, wait_until
 
 pytestmark = [
@@ -34,15 +35,6 @@ def conf_for(tmp_path, service, runtime):
         "manager.shutdown_auto: NO",
     ]) + "\n")
     return str(path)
-
-
-def env_for(runtime):
-    """OpenRTM brings its own RTC stubs: keep rtctree's top-level copy off its path."""
-    env = rtsupport.child_env(RH_RTM_RUNTIME=runtime)
-    if runtime == "openrtm":
-        env["PYTHONPATH"] = os.pathsep.join(p for p in env["PYTHONPATH"].split(os.pathsep)
-                                            if p != rtsupport.RTCTREE_STUBS)
-    return env
 
 
 @pytest.fixture

@@ -18,8 +18,7 @@ import gripper_logic as gl
 import rh_hardware as rh
 from rtsupport import wait_until
 from corba_peer import (
-    N, WRAPPER, Component, Injector, PeerPort, Tap, data_properties, encode, nv, nv_dict, orb,
-    thpos)
+    N, WRAPPER, Component, Injector, Tap, data_properties, encode, nv, nv_dict, orb, thpos)
 
 GOOD_JV = [0.1] * N
 GOOD_WIDTH = 0.035

@@ -1,0 +1,66 @@
+"""Watching and driving a running system (wrapper, simulated unit, RMRC stand-in) the way a
+user's tools do: taps on its ports, com_tool_ctrl through rh-gripper's Gripper, the
+connectors of a port. The same on every runtime the wrapper runs on (the system is an
+rh_client System, or anything with its ``naming`` and ``path_of``)."""
+import time
+
+import rtsupport
+from rh_client import cli
+from rh_client import codes
+from rh_client import rtc as rtclib
+from rh_client import system as rhsystem
+
+N = 6
+WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
+GRIP_VEL, MAX_WIDTH, OBJECT = 0.01, 0.07, 0.03
+STALL_TIME = 0.2
+SLACK = 0.35   # s: polling and scheduling on a busy machine
+
+
+def component(orb, system, instance):
+    return rtclib.Naming(orb, system.naming).find_component(instance)[1]
+
+
+def tap(orb, system, instance, port, samples=None, subscription="new"):
+    samples = samples or rtclib.Samples()
+    return rtclib.Tap(orb, rtclib.find_port(component(orb, system, instance), port), samples,
+                      subscription=subscription), samples
+
+
+def service(orb, system):
+    return cli.Gripper(orb, system.naming, WRAPPER)
+
+
+def connectors(orb, naming, port_name):
+    """The connector profiles of one of the wrapper's ports."""
+    rtc = rtclib.Naming(orb, naming).find_component(WRAPPER)[1]
+    return rtclib.find_port(rtc, port_name).get_connector_profiles()
+
+
+def wait_standby(gripper, timeout=15.0):
+    """Seconds until get_mode answers STANDBY."""
+    start_time = time.monotonic()
+    rtsupport.wait_until(lambda: gripper.call("get_mode") == codes.Mode.STANDBY, timeout,
+                         interval=0.005, what="STANDBY")
+    return time.monotonic() - start_time
+
+
+def closing_speed(orb, system, gripper, seconds=0.6):
+    """Measured closing speed [m/s] from ThPos, over ``seconds`` of free motion."""
+    width_tap, width = tap(orb, system, UNIT, "ThPos")
+    try:
+        assert gripper.call("gripper_close") == codes.Result.OK
+        width.wait(lambda v: v and v[-1][2][N] < MAX_WIDTH - 0.003, what="motion")
+        width.clear()
+        width.wait(lambda v: len(v) >= 2 and stamp(v[-1]) - stamp(v[0]) >= seconds,
+                   what="%.1f s of closing" % seconds)
+        assert gripper.call("gripper_stop") == codes.Result.OK
+    finally:
+        width_tap.close()
+    rows = width.values()
+    return (rows[0][2][N] - rows[-1][2][N]) / (stamp(rows[-1]) - stamp(rows[0]))
+
+
+def stamp(value):
+    """A Samples value's timestamp (the sender's clock) in seconds."""
+    return value[0] + value[1] / 1e9
