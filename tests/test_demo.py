@@ -7,6 +7,8 @@ import signal
 import subprocess
 import time
 
+import pytest
+
 import rtsupport
 
 DEMO = os.path.join(rtsupport.BIN, "rh-demo")
@@ -30,6 +32,7 @@ def started_pids(output):
     return [int(pid) for pid in re.findall(r"\(pid (\d+)\)", output)]
 
 
+@pytest.mark.timeout(180)   # past the demo's own deadline below (120 s), which says more
 def test_demo_closes_on_the_object_opens_and_cleans_up(tmp_path):
     naming = "127.0.0.1:%d" % rtsupport.free_port()      # nothing there: it starts omniNames
     start = time.monotonic()
