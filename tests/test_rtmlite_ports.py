@@ -17,6 +17,7 @@ from omniORB import CORBA
 
 from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
+import cdr_vectors as vectors
 import rtsupport
 
 UUID = re.compile(r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")
@@ -484,7 +485,6 @@ def test_wrong_value_type_is_not_written(ports, caplog):
 
 @pytest.mark.parametrize("endian, expected", [("little,big", "TDS_LITTLE"), ("big,little", "TDS_BIG")])
 def test_foreign_inportcdr_receives_openrtm_bytes(ports, endian, expected):
-    import test_rtmlite_cdr as vectors
     recorder = Recorder()
     peer = make_peer(recorder)
     outport = ports(ports.OutPort, "out", "B0")
@@ -521,7 +521,6 @@ def test_foreign_inport_published_as_ref_or_with_a_mangled_ref(ports, publish):
 
 def test_foreign_writer_reaches_our_inport(ports):
     """A foreign OutPort side: a PeerPort starting the chain, bytes put by hand."""
-    import test_rtmlite_cdr as vectors
     inport = ports(ports.InPort, "in", "A0")
     peer = make_peer(publish={})
     code, cp = peer.ref.notify_connect(profile([peer.ref, inport.getPortRef()],
