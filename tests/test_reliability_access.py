@@ -20,8 +20,7 @@ from rtctree.rtc import RTC
 import gripper_logic as gl
 import rtsupport
 from rtsupport import free_port, rtshell
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    WRAPPER, Component, client_orb, naming, orb, resolve, service)
+from corba_peer import WRAPPER, Component, orb, resolve, service
 
 CATIOR = os.path.join(os.path.dirname(rtsupport.OMNINAMES), "catior")
 
