@@ -24,7 +24,8 @@ from omniORB import CORBA
 
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 from rtmlite import cdr, nvutil, orb
-from rtmlite.portbase import PortBase, RateLimitedLog, set_call_timeout
+from rtmlite.portbase import PortBase, set_call_timeout
+from rtmlite.ratelimit import RateLimitedLog
 
 _log = logging.getLogger(__name__)
 

@@ -55,6 +55,7 @@ from omniORB import CORBA
 from rtctree.rtc import RTC, RTC__POA, SDOPackage
 
 from rtmlite import orb
+from rtmlite.ratelimit import RateLimitedLogs
 
 _log = logging.getLogger(__name__)
 
@@ -71,29 +72,7 @@ OK = RTC.RTC_OK
 INACTIVE, ACTIVE, ERROR = RTC.INACTIVE_STATE, RTC.ACTIVE_STATE, RTC.ERROR_STATE
 
 
-class Throttle:
-    """Log a message at most once per key and interval, counting the suppressed repeats —
-    for anything a 1 kHz loop could repeat."""
-
-    def __init__(self, logger, interval=10.0):
-        self._logger = logger
-        self._interval = interval
-        self._seen = {}
-
-    def log(self, level, key, msg, *args, exc_info=False):
-        now = time.monotonic()
-        last, suppressed = self._seen.get(key, (None, 0))
-        if last is not None and now - last < self._interval:
-            self._seen[key] = (last, suppressed + 1)
-            return
-        self._seen[key] = (now, 0)
-        if suppressed:
-            msg += " (%d more like this suppressed)"
-            args += (suppressed,)
-        self._logger.log(level, msg, *args, exc_info=exc_info)
-
-
-_throttle = Throttle(_log)
+_throttle = RateLimitedLogs(_log, interval=10.0)
 
 
 def _set_fine_timer_slack():

@@ -12,13 +12,13 @@ orders at once must not deadlock); ``_lock`` only guards the stored profiles.
 import functools
 import logging
 import threading
-import time
 import uuid
 
 import omniORB
 
 from rtctree.rtc import RTC, RTC__POA
 from rtmlite import nvutil, orb
+from rtmlite.properties import yes_no
 
 _log = logging.getLogger(__name__)
 
@@ -27,31 +27,6 @@ _log = logging.getLogger(__name__)
 PEER_CALL_TIMEOUT = 10.0  # seconds
 DEAD_PEER_WAIT = 0.5      # seconds a profile call waits for the dead-peer check
 DUP_CONNECTION_KEY = "dataport.allow_dup_connection"
-
-
-class RateLimitedLog:
-    """Let one warning through per interval (seconds) and count the ones held back.
-
-    For messages a 1 kHz loop could repeat; the check is one clock read.
-    """
-
-    def __init__(self, logger, interval=5.0):
-        self._logger = logger
-        self._interval = interval
-        self._next = 0.0
-        self._suppressed = 0
-
-    def warning(self, msg, *args):
-        now = time.monotonic()
-        if now < self._next:
-            self._suppressed += 1
-            return
-        self._next = now + self._interval
-        if self._suppressed:
-            msg += " (%d similar messages suppressed)"
-            args = args + (self._suppressed,)
-            self._suppressed = 0
-        self._logger.warning(msg, *args)
 
 
 def set_call_timeout(objref, seconds):
@@ -72,10 +47,6 @@ def _corba_boundary(fallback):
                 return fallback(*args)
         return op
     return wrap
-
-
-def _is_yes(text):
-    return str(text).strip().upper() == "YES"
 
 
 class PortBase(RTC__POA.PortService):
@@ -199,7 +170,7 @@ class PortBase(RTC__POA.PortService):
         allowed = nvutil.find_value(cp.properties, DUP_CONNECTION_KEY)
         if allowed is None:
             allowed = self._config.get("allow_dup_connection", "NO")
-        if _is_yes(allowed):
+        if yes_no(allowed, False):
             return False
         others = [port for port in cp.ports if port is not None and not self._is_own(port)]
         for stored in self.getConnectorProfiles():

@@ -7,6 +7,23 @@ comments, ``\\`` continuation lines).
 """
 
 
+def yes_no(text, default=None):
+    """An OpenRTM switch (``YES``/``NO``, any case, surrounding blanks ignored) as a bool;
+    any other text, including an absent (empty) key, gives ``default``.
+
+    OpenRTM's rule (``coil.toBool(text, "YES", "NO", default)``) for every rtc.conf and
+    port switch. Callers that must not guess pass no default and report None (the
+    manager's keys, checked at start). ``true``/``on``/``1`` are not YES here, as in
+    OpenRTM; only configuration variables of type bool take those (rtmlite.config).
+    """
+    word = str(text).strip().upper()
+    if word == "YES":
+        return True
+    if word == "NO":
+        return False
+    return default
+
+
 class Properties:
     """A node: name, value, default value and ordered children."""
 

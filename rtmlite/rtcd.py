@@ -19,7 +19,8 @@ def main(argv=None):
         return 2
     # Modules loaded here must build on this manager's runtime, not on an installed OpenRTM.
     os.environ["RH_RTM_RUNTIME"] = "embedded"
-    from rtmlite.manager import ConfigError, Manager
+    from rtmlite.manager import Manager
+    from rtmlite.managerconfig import ConfigError
     try:
         manager = Manager.init(argv)
     except ConfigError as err:

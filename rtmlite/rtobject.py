@@ -34,11 +34,12 @@ from rtctree.rtc import RTC, OpenRTM__POA, SDOPackage
 
 from rtmlite import orb
 from rtmlite.config import ConfigAdmin, Configuration
-from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, Throttle, check_scheduling
-from rtmlite.properties import Properties
+from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, check_scheduling
+from rtmlite.properties import Properties, yes_no
+from rtmlite.ratelimit import RateLimitedLogs
 
 _log = logging.getLogger(__name__)
-_throttle = Throttle(_log)
+_throttle = RateLimitedLogs(_log, interval=10.0)
 
 OK = RTC.RTC_OK
 _RETURN_CODES = frozenset(RTC.ReturnCode_t._items)
@@ -57,15 +58,6 @@ _DEFAULTS = [
 
 def _nvlist(pairs):
     return [SDOPackage.NameValue(key, CORBA.Any(CORBA.TC_string, value)) for key, value in pairs]
-
-
-def _yes(text, default):
-    word = text.strip().lower()
-    if word in ("yes", "true", "on", "1"):
-        return True
-    if word in ("no", "false", "off", "0"):
-        return False
-    return default
 
 
 class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
@@ -282,10 +274,10 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
             rate = float(text)
         except ValueError:
             raise ValueError("exec_cxt.periodic.rate %r is not a number of Hz" % text) from None
-        sync = _yes(props.getProperty("exec_cxt.sync_transition"), True)
+        sync = yes_no(props.getProperty("exec_cxt.sync_transition"), True)
         options = {}
         for kind, key in (("activation", "activation"), ("deactivation", "deactivation"), ("reset", "reset")):
-            options["sync_" + kind] = _yes(props.getProperty("exec_cxt.sync_" + key, ""), sync)
+            options["sync_" + kind] = yes_no(props.getProperty("exec_cxt.sync_" + key, ""), sync)
             text = props.getProperty("exec_cxt.%s_timeout" % key) or props.getProperty("exec_cxt.transition_timeout")
             try:
                 options[kind + "_timeout"] = float(text)

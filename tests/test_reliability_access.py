@@ -83,7 +83,7 @@ def _can_command(comp):
 
 
 def test_corba_args_reach_the_orb():
-    from rtmlite.manager import orb_args
+    from rtmlite.managerconfig import orb_args
     from rtmlite.properties import Properties
     conf = Properties()
     conf.setProperty("corba.args", LOCAL_ONLY)

@@ -8,9 +8,11 @@ from rtctree.rtc import RTC, SDOPackage__POA
 
 import rtsupport
 from rtmlite import manager as mgr_mod
+from rtmlite import managerconfig
 from rtmlite import naming
 from rtmlite import orb as rtorb
-from rtmlite.manager import ConfigError, Manager
+from rtmlite.manager import Manager
+from rtmlite.managerconfig import ConfigError
 from rtmlite.properties import Properties
 
 
@@ -39,7 +41,7 @@ def test_corbaloc_rejects_bad_addresses(bad):
 
 
 def test_parse_args_options():
-    conf, props, ignore = mgr_mod.parse_args(
+    conf, props, ignore = managerconfig.parse_args(
         ["prog", "-f", "x.conf", "-o", "naming.formats: %n.rtc", "-o", "a.b:c:d", "-p", "1234", "-a", "-d"])
     assert conf == "x.conf" and not ignore
     assert props.getProperty("naming.formats") == "%n.rtc"
@@ -57,7 +59,7 @@ def test_parse_args_options():
 ])
 def test_bad_command_line_is_a_clear_error(argv, message):
     with pytest.raises(ConfigError, match=message):
-        mgr_mod.load_config(argv)
+        managerconfig.load_config(argv)
 
 
 def write_conf(tmp_path, text, name="rtc.conf"):
@@ -68,7 +70,7 @@ def write_conf(tmp_path, text, name="rtc.conf"):
 
 def test_load_config_layers_defaults_file_and_options(tmp_path):
     conf = write_conf(tmp_path, "corba.nameservers: 127.0.0.1:1\nexec_cxt.periodic.rate: 500\n")
-    config = mgr_mod.load_config(["prog", "-f", conf, "-o", "exec_cxt.periodic.rate:250"])
+    config = managerconfig.load_config(["prog", "-f", conf, "-o", "exec_cxt.periodic.rate:250"])
     assert config.getProperty("corba.nameservers") == "127.0.0.1:1"
     assert config.getProperty("exec_cxt.periodic.rate") == "250"
     assert config.getProperty("naming.formats") == "%h.host_cxt/%n.rtc"   # OpenRTM default
@@ -89,30 +91,30 @@ def test_load_config_layers_defaults_file_and_options(tmp_path):
 def test_bad_rtc_conf_names_file_key_and_value(tmp_path, line, message):
     conf = write_conf(tmp_path, line + "\n")
     with pytest.raises(ConfigError) as info:
-        mgr_mod.load_config(["prog", "-f", conf])
+        managerconfig.load_config(["prog", "-f", conf])
     assert conf in str(info.value) and message in str(info.value)
 
 
 def test_bad_option_value_names_the_option(tmp_path):
     conf = write_conf(tmp_path, "naming.enable: YES\n")
     with pytest.raises(ConfigError, match=r"^-o option: naming.enable: 'sure' is not YES or NO"):
-        mgr_mod.load_config(["prog", "-f", conf, "-o", "naming.enable:sure"])
+        managerconfig.load_config(["prog", "-f", conf, "-o", "naming.enable:sure"])
 
 
 def test_unreadable_rtc_conf(tmp_path):
     path = tmp_path / "rtc.conf"
     path.write_bytes(b"\xff\xfe\xfa")
     with pytest.raises(ConfigError, match="cannot read configuration file"):
-        mgr_mod.load_config(["prog", "-f", str(path)])
+        managerconfig.load_config(["prog", "-f", str(path)])
 
 
 def test_unsupported_settings_are_reported():
     config = Properties()
-    for key, value in mgr_mod.DEFAULT_CONFIG:
+    for key, value in managerconfig.DEFAULT_CONFIG:
         config.setDefault(key, value)
     config.setProperty("manager.components.preconnect", "A0.out:B0.in")
     config.setProperty("manager.is_master", "YES")
-    messages = mgr_mod.unsupported_settings(config)
+    messages = managerconfig.unsupported_settings(config)
     assert any("preconnect" in m for m in messages) and any("is_master" in m for m in messages)
 
 
@@ -127,7 +129,7 @@ def test_orb_args(endpoints, expected):
     config = Properties()
     config.setProperty("corba.args", "-ORBclientCallTimeOutPeriod 10000")
     config.setProperty("corba.endpoints", endpoints)
-    assert mgr_mod.orb_args(config) == ["-ORBclientCallTimeOutPeriod", "10000"] + expected
+    assert managerconfig.orb_args(config) == ["-ORBclientCallTimeOutPeriod", "10000"] + expected
 
 
 def test_format_name_tokens(monkeypatch):
@@ -425,10 +427,10 @@ def test_logging_configuration(tmp_path, manager_factory):
 
 
 def test_log_level_names_map_to_logging():
-    assert mgr_mod.LOG_LEVELS["WARN"] == logging.WARNING
-    assert mgr_mod.LOG_LEVELS["PARANOID"] < mgr_mod.LOG_LEVELS["VERBOSE"] < \
-        mgr_mod.LOG_LEVELS["TRACE"] < logging.DEBUG
-    assert mgr_mod.LOG_LEVELS["SILENT"] > logging.CRITICAL
+    assert managerconfig.LOG_LEVELS["WARN"] == logging.WARNING
+    assert managerconfig.LOG_LEVELS["PARANOID"] < managerconfig.LOG_LEVELS["VERBOSE"] < \
+        managerconfig.LOG_LEVELS["TRACE"] < logging.DEBUG
+    assert managerconfig.LOG_LEVELS["SILENT"] > logging.CRITICAL
 
 
 # ---- runtime selection ------------------------------------------------------------
