@@ -22,7 +22,8 @@ import time
 import numpy as np
 
 from bench import procs, profile, stats
-from bench.procs import REPO, NamingService, Process, ProcSampler, env_for, write_rtc_conf
+from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
+from rh_client.processes import NamingService, Process
 from bench.rtlink import Link, LinkError
 
 COMPONENT_FILE = os.path.join(REPO, "RH_HandCtrlWrapper.py")
@@ -67,7 +68,7 @@ def _bare_run(settings, rate, duration, name):
     out = os.path.join(settings.workdir, name + ".npz")
     proc = Process([sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
                     "--duration", str(duration), "--out", out],
-                   env=env_for("embedded"), name=name)
+                   env=env_for("embedded"), cwd=REPO, name=name)
     try:
         proc.popen.wait(duration * 3 + 60)
     finally:
@@ -112,7 +113,7 @@ def _floor(settings, calls, unix):
     ior = os.path.join(settings.workdir, "floor-%s.ior" % ("unix" if unix else "tcp"))
     env = env_for("embedded")
     server = Process([sys.executable, "-m", "bench.floor", "serve", "--ior-file", ior]
-                     + ["--unix"] * unix, env=env, name="floor-serve")
+                     + ["--unix"] * unix, env=env, cwd=REPO, name="floor-serve")
     try:
         deadline = time.monotonic() + 30
         while not os.path.exists(ior):
@@ -124,7 +125,8 @@ def _floor(settings, calls, unix):
         server_cpu0 = procs.proc_cpu_s(server.pid)
         client = Process([sys.executable, "-m", "bench.floor", "call", "--ior-file", ior,
                           "--rate", str(settings.rate), "--duration", str(2 * duration),
-                          "--calls", str(calls)], env=env, name="floor-call")
+                          "--calls", str(calls)], env=env, cwd=REPO,
+                         name="floor-call")
         client.popen.wait(duration * 6 + 30)
         output = client.output()
         client.stop()

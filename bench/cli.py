@@ -19,6 +19,7 @@ import numpy as np
 
 from bench import cases, machine, procs, report
 from bench.procs import REPO
+from rh_client.processes import Processes
 
 CASES = ("bare", "floor", "main", "cost", "throughput")
 RUNTIMES = ("embedded", "openrtm")
@@ -179,7 +180,7 @@ def main(argv=None):
         "runtimes": {},
     }
     errors = []
-    load = procs.Processes()
+    load = Processes(cwd=REPO)
     # omniORB's Unix-domain sockets of every process of the run (they inherit it), removed
     # with the working directory instead of piling up in /tmp/omni-$USER.
     socket_dir = os.environ.get(UNIX_DIR_KEY)

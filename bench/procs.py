@@ -1,17 +1,13 @@
-"""Processes for the benchmark: the test suite's helpers (omniNames, process groups, free
-ports), environments per runtime, rtc.conf files, and /proc sampling of CPU and memory."""
+"""The benchmark's processes: environments per runtime, rtc.conf files, and /proc sampling
+of CPU and memory (starting and stopping them: :mod:`rh_client.processes`)."""
 import os
-import sys
 import threading
 import time
 
+from rh_client import rtcconf
+from rh_client.processes import child_env
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(REPO, "tests"))
-
-from rtsupport import NamingService, Process, Processes, child_env, free_port, wait_until  # noqa: E402
-
-__all__ = ["NamingService", "Process", "Processes", "ProcSampler", "REPO", "env_for", "free_port",
-           "wait_until", "write_rtc_conf"]
 
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 PAGE_KIB = os.sysconf("SC_PAGE_SIZE") // 1024
@@ -20,9 +16,9 @@ PAGE_KIB = os.sysconf("SC_PAGE_SIZE") // 1024
 def env_for(runtime):
     """Environment of a component process under ``runtime`` (embedded|openrtm).
 
-    The working tree goes first on sys.path; the rtctree stub directory that the test
-    helpers add (for rtexit) is left out, because under OpenRTM it would shadow
-    OpenRTM's own top-level ``RTC`` module."""
+    The working tree alone on sys.path: not the rtctree stub directory that the test
+    helpers add (for rtexit), because under OpenRTM it would shadow OpenRTM's own
+    top-level ``RTC`` module."""
     env = child_env(RH_RTM_RUNTIME=runtime)
     env["PYTHONPATH"] = REPO
     return env
@@ -34,12 +30,7 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0)
     own instance) its config file by absolute path and no preload; for a peer only the
     process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
     (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key)."""
-    keys = {}
-    with open(os.path.join(REPO, "rtc.conf"), encoding="utf-8") as f:
-        for line in f:
-            key, sep, value = line.partition(":")
-            if sep and not line.lstrip().startswith("#"):
-                keys[key.strip()] = value.strip()
+    keys = rtcconf.read(os.path.join(REPO, "rtc.conf"))
     for key in list(keys):
         component_key = key.endswith(".config_file") or key == "configuration.active_config"
         if key.startswith(("manager.modules.", "manager.components.")) or (
@@ -55,9 +46,7 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0)
     })
     if ec_priority:
         keys["exec_cxt.periodic.priority"] = str(ec_priority)
-    with open(path, "w", encoding="utf-8") as f:
-        f.writelines("%s: %s\n" % item for item in keys.items())
-    return path
+    return rtcconf.write(path, keys)
 
 
 def proc_cpu_s(pid):

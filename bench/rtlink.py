@@ -3,11 +3,13 @@ ports, activate, change the EC rate -- the calls rtcon/rtact make, without payin
 rtshell start-up per call."""
 import time
 
-import CosNaming
 from omniORB import CORBA, any as corba_any
 from rtctree.rtc import RTC, SDOPackage
 
-DATA_TYPE = "IDL:RTC/TimedDoubleSeq:1.0"
+from rh_client.errors import RTCError
+from rh_client.naming import Naming
+from rh_client.orb import get_orb, shutdown_orb
+from rh_client.ports import DATA_TYPE, find_port
 
 
 class LinkError(RuntimeError):
@@ -15,24 +17,22 @@ class LinkError(RuntimeError):
 
 
 class Link:
-    """One client ORB on loopback and the naming service at ``address`` (host:port)."""
+    """The process's client ORB and the naming service at ``address`` (host:port)."""
 
     def __init__(self, address):
-        self.orb = CORBA.ORB_init(["bench", "-ORBendPoint", "giop:tcp:127.0.0.1:"], CORBA.ORB_ID)
-        obj = self.orb.string_to_object("corbaloc:iiop:%s/NameService" % address)
-        self.naming = obj._narrow(CosNaming.NamingContext)
+        self.orb = get_orb()
+        self.naming = Naming(self.orb, address)
 
     def resolve(self, instance, timeout=30.0):
         """The RTObject bound as ``<instance>.rtc``, waiting for it to appear."""
-        name = [CosNaming.NameComponent(instance, "rtc")]
         deadline = time.monotonic() + timeout
         while True:
             try:
-                rtc = self.naming.resolve(name)._narrow(RTC.RTObject)
+                obj = self.naming.resolve(instance + ".rtc")
+                rtc = obj._narrow(RTC.RTObject) if obj is not None else None
                 if rtc is not None and rtc.get_owned_contexts():
                     return rtc
-            except (CosNaming.NamingContext.NotFound, CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST,
-                    CORBA.COMM_FAILURE):
+            except (RTCError, CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST, CORBA.COMM_FAILURE):
                 pass
             if time.monotonic() > deadline:
                 raise LinkError("%s.rtc did not appear in the naming service in %.0f s"
@@ -41,10 +41,10 @@ class Link:
 
     @staticmethod
     def port(rtc, name):
-        for port in rtc.get_ports():
-            if port.get_port_profile().name.rpartition(".")[2] == name:
-                return port
-        raise LinkError("no port %r" % name)
+        try:
+            return find_port(rtc, name)
+        except RTCError as err:
+            raise LinkError(str(err)) from err
 
     def connect(self, out_rtc, out_name, in_rtc, in_name, subscription="flush"):
         """Connect out_rtc.out_name -> in_rtc.in_name with corba_cdr push, as rtcon does."""
@@ -84,4 +84,4 @@ class Link:
             pass
 
     def close(self):
-        self.orb.destroy()
+        shutdown_orb()

@@ -30,9 +30,11 @@ import sys
 import time
 
 from rh_client import codes
-from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
 from rh_client.cli import Gripper
+from rh_client.orb import exit_process, get_orb, shutdown_orb
+from rh_client.ports import Samples, Tap, nv_dict
+from rh_client.processes import free_port
 
 RSS_SLACK_KB, RSS_SLACK_FRACTION = 2048, 0.03
 CLOSE_OK = {int(codes.Reason.OBJECT_GRASPED), int(codes.Reason.COMPLETED)}
@@ -68,7 +70,7 @@ def proc_sample(pid):
 
 
 def ec_stats(rtc):
-    props = rtclib.nv_dict(rtc.get_owned_contexts()[0].get_profile().properties)
+    props = nv_dict(rtc.get_owned_contexts()[0].get_profile().properties)
     return {k[len("stats."):]: float(v) for k, v in props.items() if k.startswith("stats.")}
 
 
@@ -139,15 +141,15 @@ def main(argv=None):
     group = rhsystem.members(overrides={rhsystem.WRAPPER: {"grip_vel": args.grip_vel}})
     started_at = time.strftime("%Y-%m-%dT%H:%M:%S")
     samples, records, checks = [], [], {}
-    system = rhsystem.System(workdir=os.path.join(args.out, "system"), naming="127.0.0.1:%d" % rhsystem.free_port(),
+    system = rhsystem.System(workdir=os.path.join(args.out, "system"), naming="127.0.0.1:%d" % free_port(),
                              rate=args.rate, group=group, say=say)
     gripper = tap = None
     try:
         system.start()
-        orb = rtclib.get_orb()
+        orb = get_orb()
         gripper = Gripper(orb, system.naming, rhsystem.WRAPPER)
-        status = rtclib.Samples(lambda sample: list(sample.data))
-        tap = rtclib.Tap(orb, gripper.status_port(), status, name="soak_status")
+        status = Samples(lambda sample: list(sample.data))
+        tap = Tap(orb, gripper.status_port(), status, name="soak_status")
         stroke = 0.07 / args.grip_vel
         motions = Motions(gripper, status, timeout=stroke * 1.5 + 5.0)
         pids = {name: child.pid for name, child in system.children.items()}
@@ -186,7 +188,7 @@ def main(argv=None):
             if closable is not None:
                 closable.close()
         system.stop()
-        rtclib.shutdown_orb()
+        shutdown_orb()
     seconds = [m["seconds"] for m in records if m["seconds"] is not None]
     report = {"started": started_at, "settings": vars(args), "verdict": {
         name: {"passed": ok, "detail": detail} for name, (ok, detail) in checks.items()},
@@ -212,4 +214,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    rtclib.exit_process(main())
+    exit_process(main())

@@ -31,7 +31,10 @@ import time
 from omniORB import CORBA
 
 from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client.errors import ConnectError, NotActiveError, NotFoundError, describe, is_not_active
+from rh_client.naming import DEFAULT_NAMING, Naming, split_rtshell_path
+from rh_client.orb import exit_process, get_orb, shutdown_orb
+from rh_client.ports import Tap, connect_service, find_port, nv_dict
 from rh_idl import _GlobalIDL
 
 EXIT = {
@@ -57,11 +60,11 @@ class CommandFailed(Exception):
 
 def _failure(err, what):
     """CORBA exception of a call -> CommandFailed with the right status."""
-    if rtclib.is_not_active(err):
+    if is_not_active(err):
         return CommandFailed(EXIT["not_active"], "%s: the component is not active (its "
                              "com_tool_ctrl exists only while it is ACTIVE; activate it, "
                              "e.g. with rtact)" % what)
-    return CommandFailed(EXIT["communication"], "%s: %s" % (what, rtclib.describe(err)))
+    return CommandFailed(EXIT["communication"], "%s: %s" % (what, describe(err)))
 
 
 class Gripper:
@@ -69,19 +72,19 @@ class Gripper:
 
     def __init__(self, orb, naming, component, port=SERVICE_PORT, instance=SERVICE_INSTANCE):
         self.orb = orb
-        address, path = rtclib.split_rtshell_path(component, naming)
+        address, path = split_rtshell_path(component, naming)
         try:
-            self.path, self.rtc = rtclib.Naming(orb, address).find_component(path)
+            self.path, self.rtc = Naming(orb, address).find_component(path)
             self.address = address
-            service_port = rtclib.find_port(self.rtc, port)
-        except rtclib.NotFoundError as err:
+            service_port = find_port(self.rtc, port)
+        except NotFoundError as err:
             raise CommandFailed(EXIT["not_found"], str(err)) from None
         try:
-            self.connection, obj = rtclib.connect_service(orb, service_port, SERVICE_TYPE,
+            self.connection, obj = connect_service(orb, service_port, SERVICE_TYPE,
                                                           instance, name="rh_gripper")
-        except rtclib.NotActiveError as err:
+        except NotActiveError as err:
             raise CommandFailed(EXIT["not_active"], str(err)) from None
-        except rtclib.ConnectError as err:
+        except ConnectError as err:
             raise CommandFailed(EXIT["not_found"], "%s: %s" % (port, err)) from None
         self.service = obj._narrow(_GlobalIDL.com_tool_ctrl) if obj is not None else None
         if self.service is None:
@@ -98,8 +101,8 @@ class Gripper:
     def status_port(self):
         """The GripperStatus OutPort, or None (e.g. the original C++ component)."""
         try:
-            return rtclib.find_port(self.rtc, STATUS_PORT)
-        except rtclib.NotFoundError:
+            return find_port(self.rtc, STATUS_PORT)
+        except NotFoundError:
             return None
 
     def length_unit(self):
@@ -107,7 +110,7 @@ class Gripper:
         try:
             conf = self.rtc.get_configuration()
             active = conf.get_active_configuration_set()
-            return rtclib.nv_dict(active.configuration_data).get("length_unit", "m").strip()
+            return nv_dict(active.configuration_data).get("length_unit", "m").strip()
         except CORBA.Exception:
             return "m"
 
@@ -120,7 +123,7 @@ class StatusFeed:
 
     def __init__(self, orb, port):
         self.samples = queue.Queue()
-        self.tap = rtclib.Tap(orb, port, self.samples.put, name="rh_gripper_status")
+        self.tap = Tap(orb, port, self.samples.put, name="rh_gripper_status")
 
     def close(self):
         self.tap.close()
@@ -245,7 +248,7 @@ def build_parser():
         epilog="Exit status: 0 done, 1 error code from the component, 2 usage, 3 motion "
         "ended without reaching its target, 4 --wait timed out, 5 component not active, "
         "6 not found, 7 communication failure.")
-    parser.add_argument("--naming", "-n", default=rtclib.DEFAULT_NAMING, metavar="HOST:PORT",
+    parser.add_argument("--naming", "-n", default=DEFAULT_NAMING, metavar="HOST:PORT",
                         help="naming service (default %(default)s)")
     parser.add_argument("--component", "-c", default=DEFAULT_COMPONENT, metavar="NAME",
                         help="instance name or naming path (default %(default)s)")
@@ -281,12 +284,12 @@ def _sigterm_as_interrupt():
 def main(argv=None, orb=None, out=None):
     """The command; returns the exit status. ``orb`` and ``out`` may be injected.
 
-    Run as the command (``argv`` None) the process ends in :func:`rtc.exit_process` once
+    Run as the command (``argv`` None) the process ends in :func:`rh_client.orb.exit_process` once
     everything is released, so that omniORB cannot abort it during finalization.
     """
     status = run(argv, orb, out)
     if argv is None:
-        rtclib.exit_process(status)
+        exit_process(status)
     return status
 
 
@@ -301,7 +304,7 @@ def run(argv=None, orb=None, out=None):
     gripper = None
     own_orb = orb is None
     try:
-        orb = orb or rtclib.get_orb()
+        orb = orb or get_orb()
         gripper = Gripper(orb, args.naming, args.component, args.port, args.instance)
         if args.command in ("open", "close", "stop"):
             return _command(gripper, args, out)
@@ -318,7 +321,7 @@ def run(argv=None, orb=None, out=None):
         if gripper is not None:
             gripper.close()
         if own_orb:
-            rtclib.shutdown_orb()
+            shutdown_orb()
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 

@@ -21,8 +21,12 @@ import sys
 import time
 
 from rh_client import codes
-from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
+from rh_client.errors import RTCError
+from rh_client.naming import DEFAULT_NAMING, Naming
+from rh_client.orb import exit_process, get_orb, shutdown_orb
+from rh_client.ports import Samples, Tap, find_port
+from rh_client.processes import executable
 
 TAP_RATE = 100.0          # Hz: ThPos and JointGripVel are sampled at this rate for the record
 STATUS_RATE = 50.0        # Hz: the wrapper's status_rate during the demo
@@ -36,8 +40,8 @@ class Recorder:
     def __init__(self, t0, jointnum=6):
         last = (lambda s: s.data[jointnum] if len(s.data) > jointnum else None)
         self.t0 = t0
-        self.streams = {"width": rtclib.Samples(last), "velocity": rtclib.Samples(last),
-                        "status": rtclib.Samples(lambda s: tuple(s.data))}
+        self.streams = {"width": Samples(last), "velocity": Samples(last),
+                        "status": Samples(lambda s: tuple(s.data))}
 
     def snapshot(self):
         """{stream: [(t relative to t0, value)]}."""
@@ -48,24 +52,24 @@ class Recorder:
 def tap_system(orb, system, recorder):
     """Taps on RHUnitSim0.ThPos (width), RH_HandCtrlWrapper0.JointGripVel (gripper
     velocity) and RH_HandCtrlWrapper0.GripperStatus; returns them (close them after)."""
-    naming = rtclib.Naming(orb, system.naming)
+    naming = Naming(orb, system.naming)
     _, wrapper = naming.find_component(rhsystem.WRAPPER)
     _, unit = naming.find_component(rhsystem.UNIT)
     periodic = {"dataport.publisher.push_rate": str(TAP_RATE)}
     streams = recorder.streams
     return [
-        rtclib.Tap(orb, rtclib.find_port(unit, "ThPos"), streams["width"],
+        Tap(orb, find_port(unit, "ThPos"), streams["width"],
                    name="rh_demo_width", subscription="periodic", extra=periodic),
-        rtclib.Tap(orb, rtclib.find_port(wrapper, "JointGripVel"), streams["velocity"],
+        Tap(orb, find_port(wrapper, "JointGripVel"), streams["velocity"],
                    name="rh_demo_velocity", subscription="periodic", extra=periodic),
-        rtclib.Tap(orb, rtclib.find_port(wrapper, "GripperStatus"), streams["status"],
+        Tap(orb, find_port(wrapper, "GripperStatus"), streams["status"],
                    name="rh_demo_status", subscription="new"),
     ]
 
 
 def rh_gripper(naming, *args):
     """Run the rh-gripper command; (exit status, output)."""
-    exe = rhsystem._bin("rh-gripper")
+    exe = executable("rh-gripper")
     argv = [exe] if os.path.exists(exe) else [sys.executable, "-m", "rh_client.cli"]
     argv += ["--naming", naming] + list(args)
     print("$ rh-gripper --naming %s %s" % (naming, " ".join(args)), flush=True)
@@ -204,7 +208,7 @@ def run(args):
     system = rhsystem.System(workdir=args.out, naming=args.naming, extra_conf=extra,
                              group=group, say=say)
     taps = []
-    orb = rtclib.get_orb()
+    orb = get_orb()
     try:
         system.start()
         recorder = Recorder(time.monotonic())
@@ -217,7 +221,7 @@ def run(args):
         for tap in taps:
             try:
                 tap.close()
-            except rtclib.RTCError:
+            except RTCError:
                 pass
         say("shutting down")
         previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -249,7 +253,7 @@ def main(argv=None):
     """The command; run as such (``argv`` None) it ends in rtc.exit_process (see there)."""
     status = _main(argv)
     if argv is None:
-        rtclib.exit_process(status)
+        exit_process(status)
     return status
 
 
@@ -257,7 +261,7 @@ def _main(argv):
     parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default=os.path.join("out", "demo"),
                         help="directory for run.csv, run.png and the logs (default %(default)s)")
-    parser.add_argument("--naming", default=rtclib.DEFAULT_NAMING, metavar="HOST:PORT",
+    parser.add_argument("--naming", default=DEFAULT_NAMING, metavar="HOST:PORT",
                         help="naming service to use; one is started on a free loopback "
                              "port if none answers there (default %(default)s)")
     parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
@@ -271,7 +275,7 @@ def _main(argv):
         return 130
     finally:
         signal.signal(signal.SIGTERM, previous)
-        rtclib.shutdown_orb()
+        shutdown_orb()
 
 
 if __name__ == "__main__":

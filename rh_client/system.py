@@ -16,13 +16,8 @@ from __future__ import annotations
 
 import importlib.util
 import os
-import shutil
-import signal
-import socket
-import subprocess
 import sys
 import tempfile
-import time
 
 import rtsprofile.component
 import rtsprofile.composite_type
@@ -34,9 +29,12 @@ import rtsprofile.ports
 import rtsprofile.rts_profile
 import rtsprofile.targets
 
-from rh_client import rtc as rtclib
-
-DEFAULT_NAMING = rtclib.DEFAULT_NAMING
+from rh_client import rtcconf
+from rh_client.errors import RTCError
+from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
+from rh_client.orb import get_orb
+from rh_client.ports import DATA_TYPE
+from rh_client.processes import NamingService, Process, child_env, rtshell, wait_until
 WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper0", "RHUnitSim0", "RMRCStandIn0"
 PROFILE_DATE = "2026-01-01T00:00:00"
 
@@ -141,9 +139,9 @@ def system_profile(naming=DEFAULT_NAMING, group=None, rate=1000.0):
         target.properties["COMPONENT_PATH_ID"] = "%s/%s.rtc" % (naming, dst)
         conn = rtsprofile.port_connectors.DataPortConnector(
             connector_id="%s_%s" % (sport, dport), name="%s%s" % (sport, dport),
-            data_type=rtclib.DATA_TYPE, interface_type="corba_cdr", data_flow_type="push",
+            data_type=DATA_TYPE, interface_type="corba_cdr", data_flow_type="push",
             subscription_type=SUBSCRIPTION, source_data_port=source, target_data_port=target)
-        conn.properties = {"dataport.data_type": rtclib.DATA_TYPE,
+        conn.properties = {"dataport.data_type": DATA_TYPE,
                            "dataport.dataflow_type": "push",
                            "dataport.interface_type": "corba_cdr",
                            "dataport.subscription_type": SUBSCRIPTION}
@@ -153,103 +151,6 @@ def system_profile(naming=DEFAULT_NAMING, group=None, rate=1000.0):
 
 def profile_xml(naming=DEFAULT_NAMING, **kwargs):
     return system_profile(naming, **kwargs).save_to_xml()
-
-
-# ---- processes --------------------------------------------------------------------------
-
-def _bin(name):
-    """An executable of this Python environment (rtshell, omniNames), else from PATH."""
-    here = os.path.join(os.path.dirname(sys.executable), name)
-    return here if os.path.exists(here) else (shutil.which(name) or name)
-
-
-def omninames_binary():
-    """The real omniNames of jeteve-omniorb (its bin/omniNames wrapper would hide the PID)."""
-    import jeteve_omniorb
-    return os.path.join(os.path.dirname(jeteve_omniorb.__file__), "bin", "omniNames")
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def naming_answers(address, timeout=1.0):
-    """Whether a naming service answers at host:port."""
-    host, _, port = address.rpartition(":")
-    try:
-        with socket.create_connection((host, int(port)), timeout=timeout):
-            pass
-    except (OSError, ValueError):
-        return False
-    orb = rtclib.get_orb()
-    try:
-        rtclib.Naming(orb, address).list()
-        return True
-    except rtclib.RTCError:
-        return False
-
-
-def rtshell_env():
-    """Environment for rtshell: loopback client ORB; OpenRTM's stubs as ``RTC`` for rtexit."""
-    import rtctree
-    env = dict(os.environ)
-    stubs = os.path.join(os.path.dirname(rtctree.__file__), "rtc")
-    env["PYTHONPATH"] = os.pathsep.join([stubs] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH")
-                                                   else []))
-    env["RTCTREE_ORB_ARGS"] = "-ORBendPoint;giop:tcp:127.0.0.1:"
-    return env
-
-
-class Child:
-    """A process in its own session (process group), output to a log file, stopped by PID."""
-
-    def __init__(self, argv, log_path, env=None, cwd=None):
-        self.argv = argv
-        self.log_path = log_path
-        self._log = open(log_path, "wb")
-        self.popen = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT,
-                                      stdin=subprocess.DEVNULL, env=env, cwd=cwd,
-                                      start_new_session=True)
-
-    @property
-    def pid(self):
-        return self.popen.pid
-
-    def alive(self):
-        return self.popen.poll() is None
-
-    def output(self):
-        with open(self.log_path, encoding="utf-8", errors="replace") as f:
-            return f.read()
-
-    def wait(self, timeout):
-        try:
-            return self.popen.wait(timeout)
-        except subprocess.TimeoutExpired:
-            return None
-
-    def stop(self, timeout=5.0):
-        """SIGTERM to our process group, SIGKILL if it lingers; the exit status."""
-        if self.popen.poll() is None:
-            for sig in (signal.SIGTERM, signal.SIGKILL):
-                try:
-                    os.killpg(self.popen.pid, sig)
-                except ProcessLookupError:
-                    break
-                if self.wait(timeout) is not None:
-                    break
-        self._log.close()
-        return self.popen.returncode
-
-
-def _wait_for(predicate, timeout, what):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise TimeoutError("timed out after %.0f s waiting for %s" % (timeout, what))
-        time.sleep(0.05)
 
 
 class System:
@@ -284,65 +185,42 @@ class System:
             return self.naming
         if not self._start_naming:
             raise RuntimeError("no naming service answers at %s" % self.naming)
-        port = free_port()
-        logdir = self._naming_logdir = tempfile.mkdtemp(prefix="omninames-", dir=self.workdir)
-        self.naming_process = Child(
-            [omninames_binary(), "-start", str(port), "-logdir", logdir,
-             "-ORBendPoint", "giop:tcp:127.0.0.1:%d" % port],
-            os.path.join(self.workdir, "omniNames.log"))
-        address = "127.0.0.1:%d" % port
-        _wait_for(lambda: not self.naming_process.alive() or naming_answers(address), 10,
-                  "omniNames on %s" % address)
-        if not self.naming_process.alive():
-            raise RuntimeError("omniNames failed:\n" + self.naming_process.output())
+        self.naming_process = NamingService(
+            workdir=self.workdir, log_path=os.path.join(self.workdir, "omniNames.log")).start()
+        address = self.naming_process.address
         self.say("naming service: none at %s, started omniNames at %s (pid %d)"
                  % (self.naming, address, self.naming_process.pid))
         self.naming = address
         return address
 
     # -- components --------------------------------------------------------------------
-    def conf_text(self, member):
-        """The rtc.conf of one component's process (OpenRTM keys only)."""
+    def conf_keys(self, member):
+        """The rtc.conf keys of one component's process (dicts, later ones win)."""
         path = member.path()
-        lines = ["corba.nameservers: %s" % self.naming,
-                 "corba.endpoints: 127.0.0.1:, giop:unix:",      # as the project's rtc.conf
-                 "naming.formats: %s" % self.naming_format, "logger.enable: YES",
-                 "logger.file_name: stdout", "logger.log_level: INFO",
-                 "exec_cxt.periodic.rate: %g" % (member.rate or self.rate),
-                 "manager.modules.load_path: %s" % os.path.dirname(path),
-                 "manager.modules.preload: %s" % os.path.basename(path),
-                 "manager.components.precreate: %s" % member.type_name]
-        if member.conf_file:
-            lines.append("%s.%s.config_file: %s" % (member.category, member.type_name,
-                                                    os.path.join(os.path.dirname(path),
-                                                                 member.conf_file)))
-        for key, value in self.extra_conf.get(member.instance, {}).items():
-            lines.append("%s: %s" % (key, value))
-        return "\n".join(lines) + "\n"
+        conf_file = member.conf_file and os.path.join(os.path.dirname(path), member.conf_file)
+        return (rtcconf.loopback_keys(self.naming, self.naming_format, member.rate or self.rate,
+                                      endpoints="127.0.0.1:, giop:unix:"),  # as the project's
+                rtcconf.component_keys(path, member.type_name, member.category, conf_file),
+                self.extra_conf.get(member.instance, {}))
 
     def launch(self):
         """Start each component with ``python -m rtmlite.rtcd -f <its rtc.conf>``."""
         root = os.path.dirname(self.group[0].path())
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join([root] + ([env["PYTHONPATH"]]
-                                                      if env.get("PYTHONPATH") else []))
-        env["PYTHONUNBUFFERED"] = "1"
+        env = child_env([root])
         for m in self.group:
-            conf = os.path.join(self.workdir, "rtc-%s.conf" % m.instance)
-            with open(conf, "w", encoding="utf-8") as f:
-                f.write(self.conf_text(m))
-            child = Child([sys.executable, "-m", "rtmlite.rtcd", "-f", conf],
-                          os.path.join(self.workdir, "%s.log" % m.instance), env=env, cwd=root)
+            conf = rtcconf.write(os.path.join(self.workdir, "rtc-%s.conf" % m.instance),
+                                 *self.conf_keys(m))
+            child = Process([sys.executable, "-m", "rtmlite.rtcd", "-f", conf], env=env, cwd=root,
+                            log_path=os.path.join(self.workdir, "%s.log" % m.instance))
             self.children[m.instance] = child
             self.say("started %s: rtcd -f %s (pid %d)" % (m.instance, conf, child.pid))
 
     def path_of(self, instance):
         """The rtshell path of a component, e.g. /127.0.0.1:2809/RHUnitSim0.rtc."""
-        path, _ = rtclib.Naming(rtclib.get_orb(), self.naming).find_component(instance)
-        return "/%s/%s" % (self.naming, path)
+        return Naming(get_orb(), self.naming).rtshell_path(instance)
 
     def wait_registered(self, timeout=20.0):
-        naming = rtclib.Naming(rtclib.get_orb(), self.naming)
+        naming = Naming(get_orb(), self.naming)
 
         def registered():
             for instance, child in self.children.items():
@@ -350,20 +228,13 @@ class System:
                     raise RuntimeError("%s exited:\n%s" % (instance, child.output()))
                 try:
                     naming.find_component(instance)[1].get_component_profile()
-                except (rtclib.RTCError, Exception):
+                except (RTCError, Exception):
                     return False
             return True
-        _wait_for(registered, timeout, "the components in the naming service")
+        wait_until(registered, timeout, interval=0.05, what="the components in the naming service")
 
     def rtshell(self, *args, timeout=30, check=True):
-        result = subprocess.run([_bin(args[0])] + [str(a) for a in args[1:]],
-                                capture_output=True, text=True, env=rtshell_env(),
-                                timeout=timeout)
-        if check and result.returncode:
-            raise RuntimeError("%s failed (%d): %s%s" % (" ".join(map(str, args)),
-                                                        result.returncode, result.stdout,
-                                                        result.stderr))
-        return result
+        return rtshell(*args, timeout=timeout, check=check)
 
     def restore(self):
         """Connect and configure from the RTSProfile (rtresurrect)."""
@@ -402,11 +273,10 @@ class System:
                     pass
         for instance, child in self.children.items():
             child.wait(5.0)
-            status = child.stop()
+            status = child.stop(timeout=5.0)
             self.say("%s ended (exit status %s)" % (instance, status))
         if self.naming_process is not None:
             self.naming_process.stop()
-            shutil.rmtree(self._naming_logdir, ignore_errors=True)
             self.say("omniNames stopped")
 
     def __enter__(self):

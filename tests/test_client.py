@@ -14,7 +14,9 @@ import pytest
 import rtsupport
 from rh_client import cli
 from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client.naming import Naming
+from rh_client.orb import get_orb
+from rh_client.ports import find_port
 from rh_client import system as rhsystem
 
 WRAPPER = rhsystem.WRAPPER
@@ -23,14 +25,14 @@ EXIT = cli.EXIT
 
 @pytest.fixture(scope="module")
 def orb():
-    return rtclib.get_orb()
+    return get_orb()
 
 
 def gripper(naming, *args, component=WRAPPER):
     """rh-gripper in this process: (exit status, output)."""
     out = io.StringIO()
     status = cli.main(["--naming", naming, "--component", component] + list(args),
-                      orb=rtclib.get_orb(), out=out)
+                      orb=get_orb(), out=out)
     return status, out.getvalue()
 
 
@@ -41,8 +43,8 @@ def gripper_process(naming, *args):
 
 
 def connectors(orb, naming, port_name):
-    rtc = rtclib.Naming(orb, naming).find_component(WRAPPER)[1]
-    return rtclib.find_port(rtc, port_name).get_connector_profiles()
+    rtc = Naming(orb, naming).find_component(WRAPPER)[1]
+    return find_port(rtc, port_name).get_connector_profiles()
 
 
 @pytest.fixture

@@ -11,7 +11,9 @@ import pytest
 import rtsupport
 from rh_client import cli
 from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client.naming import Naming
+from rh_client.orb import get_orb
+from rh_client.ports import Injector, Samples, Tap, find_port
 from rh_client import system as rhsystem
 from rtctree.rtc import OpenRTM
 
@@ -24,7 +26,7 @@ SLACK = 0.35   # s: polling and scheduling on a busy machine
 
 @pytest.fixture(scope="module")
 def orb():
-    return rtclib.get_orb()
+    return get_orb()
 
 
 def start(naming_service, tmp_path, object_width=OBJECT, pattern="zero", overrides=None,
@@ -45,12 +47,12 @@ def running(request, naming_service, tmp_path):
 
 
 def component(orb, system, instance):
-    return rtclib.Naming(orb, system.naming).find_component(instance)[1]
+    return Naming(orb, system.naming).find_component(instance)[1]
 
 
 def tap(orb, system, instance, port, samples=None, subscription="new"):
-    samples = samples or rtclib.Samples()
-    return rtclib.Tap(orb, rtclib.find_port(component(orb, system, instance), port), samples,
+    samples = samples or Samples()
+    return Tap(orb, find_port(component(orb, system, instance), port), samples,
                       subscription=subscription), samples
 
 
@@ -236,8 +238,8 @@ def wrapper_alone(naming_service, tmp_path):
 def test_bad_port_data_is_dropped_counted_and_moves_nothing(orb, wrapper_alone):
     system = wrapper_alone
     rtc = component(orb, system, WRAPPER)
-    thpos = rtclib.Injector(orb, rtclib.find_port(rtc, "ThPos"))
-    jointvel = rtclib.Injector(orb, rtclib.find_port(rtc, "JointVel"))
+    thpos = Injector(orb, find_port(rtc, "ThPos"))
+    jointvel = Injector(orb, find_port(rtc, "JointVel"))
     jgv_tap, jgv = tap(orb, system, WRAPPER, "JointGripVel")
     gripper = service(orb, system)
     try:

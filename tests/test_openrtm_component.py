@@ -22,9 +22,9 @@ import pytest
 import rtsupport
 import test_client as client_tests
 import test_component_e2e as e2e
-from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client import codes, rtcconf
 from rh_client import system as rhsystem
+from rh_client.orb import get_orb
 from test_openrtm_interop import env_for
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
@@ -73,10 +73,8 @@ def _rtcd():
 RTCD = _rtcd()
 LAUNCHERS = {
     # main() registers and creates the component: no preload / precreate keys
-    "standalone": ([OPENRTM_PYTHON, COMPONENT], []),
-    "rtcd2": ([RTCD], ["manager.modules.load_path: %s" % rtsupport.REPO,
-                       "manager.modules.preload: RH_HandCtrlWrapper.py",
-                       "manager.components.precreate: RH_HandCtrlWrapper"]),
+    "standalone": ([OPENRTM_PYTHON, COMPONENT], {}),
+    "rtcd2": ([RTCD], rtcconf.component_keys(COMPONENT, "RH_HandCtrlWrapper", "Manipulator")),
 }
 
 
@@ -85,16 +83,14 @@ def wrapper_conf(tmp_path, naming, extra):
     at interpreter exit OpenRTM-aist-Python 2.1.0 makes a new default Manager (a
     CorbaPort provider holder's __del__ calls Manager.instance()), which reads ./rtc.conf;
     so that one also stays on 127.0.0.1."""
-    lines = ["corba.nameservers: %s" % naming, "corba.endpoints: 127.0.0.1:",
-             "naming.formats: %h.host_cxt/%n.rtc", "logger.enable: YES",
-             "logger.file_name: stdout", "logger.log_level: INFO",
-             "exec_cxt.periodic.rate: 1000", "manager.shutdown_auto: NO",
-             "Manipulator.RH_HandCtrlWrapper.config_file: %s" % COMPONENT_CONF]
-    lines += ["Manipulator.RH_HandCtrlWrapper.conf.default.%s: %s" % item
-              for item in sorted(rhsystem.TOLERANT[WRAPPER].items())]
+    keys = rtcconf.loopback_keys(naming, "%h.host_cxt/%n.rtc")
+    keys.update({"manager.shutdown_auto": "NO",
+                 "Manipulator.RH_HandCtrlWrapper.config_file": COMPONENT_CONF})
+    keys.update(("Manipulator.RH_HandCtrlWrapper.conf.default.%s" % name, value)
+                for name, value in sorted(rhsystem.TOLERANT[WRAPPER].items()))
     directory = tmp_path / "openrtm"
     directory.mkdir()
-    (directory / "rtc.conf").write_text("\n".join(lines + extra) + "\n")
+    rtcconf.write(directory / "rtc.conf", keys, extra)
     return str(directory)
 
 
@@ -165,7 +161,7 @@ def stop_mixed(system):
 
 @pytest.fixture(scope="module")
 def orb():
-    return rtclib.get_orb()
+    return get_orb()
 
 
 @pytest.fixture

@@ -10,6 +10,7 @@ import sys
 import pytest
 
 import rtsupport
+from rh_client import rtcconf
 from rtsupport import rtshell, wait_until
 
 pytestmark = [
@@ -24,16 +25,9 @@ RUNTIMES = ("embedded", "openrtm")
 
 
 def conf_for(tmp_path, service, runtime):
-    path = tmp_path / ("%s.conf" % runtime)
-    path.write_text("\n".join([
-        "corba.nameservers: %s" % service.address,
-        "corba.endpoints: 127.0.0.1:",
-        "naming.formats: %s.host_cxt/%%n.rtc" % runtime,
-        "logger.file_name: stdout",
-        "exec_cxt.periodic.rate: 50",
-        "manager.shutdown_auto: NO",
-    ]) + "\n")
-    return str(path)
+    keys = rtcconf.loopback_keys(service.address, "%s.host_cxt/%%n.rtc" % runtime, rate=50)
+    keys["manager.shutdown_auto"] = "NO"
+    return rtcconf.write(tmp_path / ("%s.conf" % runtime), keys)
 
 
 def env_for(runtime):

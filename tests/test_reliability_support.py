@@ -20,6 +20,10 @@ from omniORB import CORBA
 from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
 import rtsupport
+from rh_client import rtcconf
+from rh_client.orb import activate as orb_activate
+from rh_client.orb import deactivate as orb_deactivate
+from rh_client.orb import get_orb, shutdown_orb
 from rtsupport import wait_until
 
 REPO = rtsupport.REPO
@@ -34,47 +38,22 @@ MODULES = {  # type name -> (module file, category, component configuration file
 N = 6
 DATA_TYPE = "IDL:RTC/TimedDoubleSeq:1.0"
 _TC = CORBA.TypeCode(CORBA.id(RTC.TimedDoubleSeq))
-ORB_ARGS = ["reliability", "-ORBendPoint", "giop:tcp:127.0.0.1:",
-            "-ORBclientCallTimeOutPeriod", "10000"]
+ORB_ARGS = ["-ORBclientCallTimeOutPeriod", "10000"]
 
 
-# ---- the test process's ORB ---------------------------------------------------------------
-
-_orb = None
-
+# ---- the test process's ORB (rh_client's, with longer call timeouts) -------------------------
 
 def orb():
     """The process's ORB (omniORB has one per process), root POA active."""
-    global _orb
-    if _orb is None or omniORB.orb is not _orb:
-        _orb = CORBA.ORB_init(list(ORB_ARGS), CORBA.ORB_ID)
-        _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
-    return _orb
-
-
-def shutdown_orb():
-    global _orb
-    if _orb is not None and omniORB.orb is _orb:
-        _orb.destroy()
-    _orb = None
-
-
-def _poa():
-    return orb().resolve_initial_references("RootPOA")
+    return get_orb(ORB_ARGS)
 
 
 def activate(servant):
-    poa = _poa()
-    poa.activate_object(servant)
-    return poa.servant_to_reference(servant)
+    return orb_activate(orb(), servant)
 
 
 def deactivate(servant):
-    try:
-        poa = _poa()
-        poa.deactivate_object(poa.servant_to_id(servant))
-    except Exception:   # already gone with the ORB
-        pass
+    orb_deactivate(orb(), servant)
 
 
 def describe(err):
@@ -351,28 +330,14 @@ def write_conf(directory, naming_address, type_name, rate=1000.0, params=None, e
     ``by_name``: preload the module by name from sys.path, not by file (so that a module
     already imported, and patched, is the one used)."""
     module, category, conf_file = MODULES[type_name]
-    load_path, preload = os.path.dirname(module), os.path.basename(module)
     if by_name:
-        load_path, preload = str(directory), preload[:-len(".py")]
-    lines = ["corba.nameservers: %s" % naming_address,
-             "corba.endpoints: 127.0.0.1:",
-             "naming.formats: %n.rtc",
-             "naming.update.interval: 0.5",
-             "logger.file_name: stdout",
-             "logger.log_level: %s" % log_level,
-             "exec_cxt.periodic.rate: %g" % rate,
-             "manager.modules.load_path: %s" % load_path,
-             "manager.modules.preload: %s" % preload,
-             "manager.components.precreate: %s" % type_name]
-    if conf_file:
-        lines.append("%s.%s.config_file: %s" % (category, type_name, conf_file))
-    for key, value in (params or {}).items():
-        lines.append("%s.%s.conf.default.%s: %s" % (category, type_name, key, value))
-    lines += list(extra)
+        module = os.path.join(str(directory), os.path.basename(module))
+    keys = rtcconf.loopback_keys(naming_address, rate=rate, log_level=log_level)
+    keys["naming.update.interval"] = "0.5"
     path = os.path.join(str(directory), name or "rtc-%s.conf" % type_name)
-    with open(path, "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
-    return path
+    return rtcconf.write(path, keys, rtcconf.component_keys(module, type_name, category, conf_file,
+                                                            params, preload_by_name=by_name),
+                         lines=extra)
 
 
 class Component:

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 import rtsupport
+from rh_client import rtcconf
 from rtsupport import rtshell, wait_until
 
 HOST = os.uname()[1]
@@ -19,20 +20,10 @@ EMBEDDED = rtsupport.child_env(RH_RTM_RUNTIME="embedded")   # rtmlite even where
 def rtc_conf(directory, naming_service, formats="%h.host_cxt/%n.rtc", rtcd=True, precreate="Probe",
              extra="", name="rtc.conf"):
     """An rtc.conf for a test process; rtcd=True preloads Probe and precreates `precreate`."""
-    lines = ["corba.nameservers: %s" % naming_service.address,
-             "corba.endpoints: 127.0.0.1:",
-             "naming.formats: %s" % formats,
-             "logger.file_name: stdout",
-             "logger.log_level: INFO",
-             "exec_cxt.periodic.rate: 50"]
+    keys = rtcconf.loopback_keys(naming_service.address, formats, rate=50)
     if rtcd:
-        lines += ["manager.modules.load_path: %s" % COMPONENTS,
-                  "manager.modules.preload: Probe.py",
-                  "manager.components.precreate: %s" % precreate]
-    path = os.path.join(str(directory), name)
-    with open(path, "w") as conf:
-        conf.write("\n".join(lines) + "\n" + extra)
-    return path
+        keys.update(rtcconf.component_keys(PROBE, precreate, "test"))
+    return rtcconf.write(os.path.join(str(directory), name), keys, lines=extra.splitlines())
 
 
 class Watched:

@@ -1,10 +1,9 @@
-"""OpenRTM from the outside, in omniORBpy: find a component in the naming service, get a
+"""OpenRTM ports from the outside, the way OpenRTM components connect among themselves,
+so it works against any OpenRTM component (C++ 1.x/2.x, Python 2.x, rtmlite): get a
 provider's reference through its service port, tap an OutPort, feed an InPort.
 
-Everything goes through the component's ports the way OpenRTM components connect among
-themselves, so it works against any OpenRTM component (C++ 1.x/2.x, Python 2.x,
-rtmlite): ``connect`` on the component's port with a ConnectorProfile, whose returned
-properties carry what the port published (``port.<type>.<instance>`` for a service,
+``connect`` on the component's port with a ConnectorProfile, whose returned properties
+carry what the port published (``port.<type>.<instance>`` for a service,
 ``dataport.corba_cdr.inport_ior`` for an InPort); ``disconnect`` when done. A tap puts
 the IOR of its own InPortCdr servant into the profile, as an InPort would publish it;
 when the tapping process dies the component's next put fails and OpenRTM drops the
@@ -15,232 +14,21 @@ Nothing here imports the component or the runtime.
 from __future__ import annotations
 
 import logging
-import os
-import socket
-import sys
 import threading
 import time
 
-import CosNaming
 import omniORB
 from omniORB import CORBA
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA, SDOPackage
 
+from rh_client.errors import ConnectError, NotActiveError, NotFoundError, RTCError, describe, \
+    is_not_active
+from rh_client.orb import activate, deactivate
+
 log = logging.getLogger(__name__)
 
-DEFAULT_NAMING = "127.0.0.1:2809"
 DATA_TYPE = "IDL:RTC/TimedDoubleSeq:1.0"
-ORB_ARGS = ["-ORBendPoint", "giop:tcp:127.0.0.1:", "-ORBclientCallTimeOutPeriod", "5000"]
 _TC_TIMED_DOUBLE_SEQ = RTC._tc_TimedDoubleSeq
-
-
-class RTCError(Exception):
-    """Base of this module's errors; ``exit_status`` suggests the command's exit code."""
-
-
-class NotFoundError(RTCError, LookupError):
-    """A naming service, component or port that cannot be found."""
-
-
-class NotActiveError(RTCError):
-    """The component is not ACTIVE: OpenRTM providers exist only while it is."""
-
-
-class ConnectError(RTCError):
-    """A port refused a connection, or published nothing usable."""
-
-
-# ---- the ORB ------------------------------------------------------------------------
-
-_orb_lock = threading.Lock()
-_orb = None
-
-
-def get_orb(extra_args=()):
-    """The process's ORB (created once, loopback endpoint) with its root POA active.
-
-    omniORB has one ORB per process: when other code destroyed it, a new one is made.
-    """
-    global _orb
-    with _orb_lock:
-        if _orb is None or omniORB.orb is not _orb:
-            _orb = CORBA.ORB_init(["rh_client"] + ORB_ARGS + list(extra_args), CORBA.ORB_ID)
-            _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
-        return _orb
-
-
-def shutdown_orb():
-    """Destroy the ORB get_orb() made (idempotent). Needed before the interpreter exits:
-    omniORB aborts the process when its threads outlive it."""
-    global _orb
-    with _orb_lock:
-        if _orb is not None:
-            try:
-                _orb.destroy()
-            finally:
-                _orb = None
-
-
-def exit_process(status):
-    """End a command: flush stdio and leave without interpreter finalization.
-
-    omniORB can abort the process ("terminate called without an active exception") when
-    Python finalizes while a peer's call to one of our servants is still being torn down,
-    even after the ORB was destroyed (seen with servants that peers called).
-    Call only after every connection was released and the ORB destroyed.
-    """
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass
-    os._exit(status)
-
-
-def _poa(orb):
-    return orb.resolve_initial_references("RootPOA")
-
-
-def is_not_active(err):
-    """Whether a CORBA exception from a provider call means "component not active"."""
-    return isinstance(err, CORBA.OBJECT_NOT_EXIST)
-
-
-def describe(err):
-    """A short human form of a CORBA exception."""
-    if isinstance(err, CORBA.SystemException):
-        return "%s (%s)" % (type(err).__name__, omniORB.minorCodeToString(err) or err.minor())
-    return "%s: %s" % (type(err).__name__, err)
-
-
-# ---- naming ------------------------------------------------------------------------
-
-def _to_name(path):
-    name = []
-    for part in path.strip("/").split("/"):
-        ident, dot, kind = part.rpartition(".")
-        name.append(CosNaming.NameComponent(ident, kind) if dot else CosNaming.NameComponent(part, ""))
-    return name
-
-
-def split_rtshell_path(path, default_naming):
-    """``/127.0.0.1:2809/host.host_cxt/X.rtc`` -> ("127.0.0.1:2809", "host.host_cxt/X.rtc");
-    other forms keep ``default_naming``."""
-    if path.startswith("/"):
-        head, _, rest = path[1:].partition("/")
-        if ":" in head or not rest:
-            return head, rest
-    return default_naming, path
-
-
-class Naming:
-    """A naming service at ``host:port``."""
-
-    def __init__(self, orb, address=DEFAULT_NAMING):
-        self.address = address
-        host, _, port = address.rpartition(":")
-        if not host:
-            host, port = address, "2809"
-        self._url = "corbaloc:iiop:%s:%s/NameService" % (host, port or "2809")
-        self._orb = orb
-        self._root = None
-
-    def root(self):
-        if self._root is None:
-            try:
-                root = self._orb.string_to_object(self._url)._narrow(CosNaming.NamingContext)
-            except CORBA.Exception as err:
-                raise NotFoundError("naming service %s unreachable: %s" % (
-                    self.address, describe(err))) from err
-            if root is None:
-                raise NotFoundError("%s is not a naming service" % self.address)
-            self._root = root
-        return self._root
-
-    def resolve(self, path):
-        """The object bound at ``a.k/b.rtc``, or None when nothing is bound there."""
-        try:
-            return self.root().resolve(_to_name(path))
-        except (CosNaming.NamingContext.NotFound, CosNaming.NamingContext.InvalidName):
-            return None
-        except CORBA.Exception as err:
-            raise NotFoundError("naming service %s: %s" % (self.address, describe(err))) from err
-
-    def list(self, context=None):
-        """[(path part "id.kind" or "id", binding type)] of a context (default the root)."""
-        ctx = context or self.root()
-        try:
-            bindings, iterator = ctx.list(1000)
-        except CORBA.Exception as err:
-            raise NotFoundError("naming service %s: %s" % (self.address, describe(err))) from err
-        if iterator is not None:
-            iterator.destroy()
-        out = []
-        for binding in bindings:
-            comp = binding.binding_name[-1]
-            out.append(("%s.%s" % (comp.id, comp.kind) if comp.kind else comp.id,
-                        binding.binding_type))
-        return out
-
-    def find_component(self, name):
-        """(naming path, RTObject) of a component given as its instance name (bound as
-        ``%n.rtc`` or ``%h.host_cxt/%n.rtc``, OpenRTM's default) or as a naming path.
-
-        When the name is bound in several places, stale entries (a killed process's) are
-        skipped, then ``%n.rtc`` wins over host contexts and this host's context over
-        others; a remaining choice would be a guess, so NotFoundError lists them.
-        """
-        if "/" in name or name.endswith(".rtc"):
-            found = self._bound([name if name.endswith(".rtc") else name + ".rtc"])
-        else:
-            leaf = name + ".rtc"
-            hosts = [part for part, kind in self.list()
-                     if kind == CosNaming.ncontext and part.endswith(".host_cxt")]
-            found = self._bound([leaf] + ["%s/%s" % (host, leaf) for host in hosts])
-            if len(found) > 1:
-                found = [f for f in found if _answers(f[1])] or found
-            if len(found) > 1:
-                preferred = [f for f in found if f[0] == leaf] or \
-                            [f for f in found if _is_here(f[0])]
-                if len(preferred) != 1:
-                    raise NotFoundError("%s is bound on several hosts: %s; give the path" % (
-                        name, ", ".join(path for path, _ in found)))
-                found = preferred
-        if not found:
-            raise NotFoundError("no component %s in the naming service %s" % (
-                name, self.address))
-        path, obj = found[0]
-        try:
-            rtc = obj._narrow(RTC.RTObject)
-        except CORBA.Exception as err:
-            raise NotFoundError("%s at %s does not answer (a stale entry of a stopped "
-                               "component?): %s" % (name, path, describe(err))) from err
-        if rtc is None:
-            raise NotFoundError("%s is not an RT-Component" % path)
-        return path, rtc
-
-
-    def _bound(self, paths):
-        """[(path, object)] of the paths that are bound."""
-        found = []
-        for path in paths:
-            obj = self.resolve(path)
-            if obj is not None:
-                found.append((path, obj))
-        return found
-
-
-def _answers(obj):
-    try:
-        return not obj._non_existent()
-    except CORBA.Exception:
-        return False
-
-
-def _is_here(path):
-    head = path.split("/")[0]
-    return head.endswith(".host_cxt") and head.rpartition(".")[0] in (
-        socket.gethostname(), os.uname().nodename)
 
 
 def find_port(rtc, port_name):
@@ -257,8 +45,6 @@ def find_port(rtc, port_name):
         port_name, ", ".join(n.rpartition(".")[2] for n in names)))
 
 
-# ---- connections ---------------------------------------------------------------------
-
 def _nv(name, value):
     return SDOPackage.NameValue(name, CORBA.Any(CORBA.TC_string, value))
 
@@ -270,20 +56,6 @@ def nv_dict(nvlist):
         value = nv.value.value()
         out[nv.name] = value if isinstance(value, str) else str(value)
     return out
-
-
-def _activate(orb, servant):
-    poa = _poa(orb)
-    poa.activate_object(servant)
-    return poa.servant_to_reference(servant)
-
-
-def _deactivate(orb, servant):
-    try:
-        poa = _poa(orb)
-        poa.deactivate_object(poa.servant_to_id(servant))
-    except CORBA.Exception:
-        pass
 
 
 class Connection:
@@ -432,7 +204,7 @@ class Tap:
                  extra=None):
         self._orb = orb
         self._servant = _InPortCdr(callback)
-        inport = _activate(orb, self._servant)
+        inport = activate(orb, self._servant)
         ior = orb.object_to_string(inport)
         props = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
                  "dataport.subscription_type": subscription, "dataport.data_type": DATA_TYPE,
@@ -442,7 +214,7 @@ class Tap:
         try:
             self.connection = Connection(port, name, props)
         except RTCError:
-            _deactivate(orb, self._servant)
+            deactivate(orb, self._servant)
             raise
         self._servant.little = _little(self.connection.properties)
 
@@ -452,7 +224,7 @@ class Tap:
 
     def close(self):
         self.connection.close()
-        _deactivate(self._orb, self._servant)
+        deactivate(self._orb, self._servant)
 
     def __enter__(self):
         return self
