@@ -141,16 +141,21 @@ class Samples:
         with self._cond:
             return self._rows[-1][1] if self._rows else None
 
+    def count(self):
+        with self._cond:
+            return len(self._rows)
+
     def clear(self):
         with self._cond:
             self._rows.clear()
 
-    def wait(self, predicate, timeout=10.0, what="samples"):
-        """Wait until predicate(values) is true; its result. TimeoutError otherwise."""
+    def wait_rows(self, predicate, timeout=10.0, what="samples"):
+        """Wait until predicate(rows) is true, rows the (arrival, value) pairs so far (read
+        under the lock: do not keep the list); its result. TimeoutError otherwise."""
         deadline = time.monotonic() + timeout
         with self._cond:
             while True:
-                result = predicate([value for _, value in self._rows])
+                result = predicate(self._rows)
                 if result:
                     return result
                 left = deadline - time.monotonic()
@@ -159,6 +164,15 @@ class Samples:
                                        "last %r)" % (timeout, what, len(self._rows),
                                                      self._rows[-1][1] if self._rows else None))
                 self._cond.wait(left)
+
+    def wait(self, predicate, timeout=10.0, what="samples"):
+        """Wait until predicate(values) is true; its result. TimeoutError otherwise."""
+        return self.wait_rows(lambda rows: predicate([value for _, value in rows]), timeout, what)
+
+    def wait_last(self, predicate, timeout=10.0, what="a sample"):
+        """Wait until the newest value satisfies predicate; its (arrival, value)."""
+        return self.wait_rows(lambda rows: rows and predicate(rows[-1][1]) and rows[-1],
+                              timeout, what)
 
 
 def decode(octets, little=True):

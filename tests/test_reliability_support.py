@@ -20,7 +20,7 @@ from omniORB import CORBA
 from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
 import rtsupport
-from rh_client import rtcconf
+from rh_client import ports, rtcconf
 from rh_client.orb import activate as orb_activate
 from rh_client.orb import deactivate as orb_deactivate
 from rh_client.orb import get_orb, shutdown_orb
@@ -172,12 +172,11 @@ def data_properties(subscription="flush", **more):
     return props
 
 
-class Samples(OpenRTM__POA.InPortCdr):
-    """Our InPortCdr: every sample put to it, as (monotonic arrival time, data list)."""
+class Samples(OpenRTM__POA.InPortCdr, ports.Samples):
+    """Our InPortCdr: every sample put to it, recorded as (monotonic arrival time, data list)."""
 
     def __init__(self):
-        self._cond = threading.Condition()
-        self._rows = []
+        ports.Samples.__init__(self, pick=lambda value: list(value.data))
         self.bad = 0
 
     def put(self, data):
@@ -186,48 +185,8 @@ class Samples(OpenRTM__POA.InPortCdr):
         except Exception:
             self.bad += 1
             return OpenRTM.PORT_ERROR
-        with self._cond:
-            self._rows.append((time.monotonic(), list(value.data)))
-            self._cond.notify_all()
+        self(value)
         return OpenRTM.PORT_OK
-
-    def rows(self):
-        with self._cond:
-            return list(self._rows)
-
-    def values(self):
-        return [data for _, data in self.rows()]
-
-    def last(self):
-        with self._cond:
-            return self._rows[-1][1] if self._rows else None
-
-    def count(self):
-        with self._cond:
-            return len(self._rows)
-
-    def clear(self):
-        with self._cond:
-            self._rows.clear()
-
-    def wait(self, predicate, timeout=10.0, what="samples"):
-        """Wait until predicate(rows) is truthy; its value. AssertionError on timeout."""
-        deadline = time.monotonic() + timeout
-        with self._cond:
-            while True:
-                result = predicate(self._rows)
-                if result:
-                    return result
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    raise AssertionError("timed out after %.1f s waiting for %s (%d samples, "
-                                         "last %r)" % (timeout, what, len(self._rows),
-                                                       self._rows[-1] if self._rows else None))
-                self._cond.wait(left)
-
-    def wait_last(self, predicate, timeout=10.0, what="a sample"):
-        """Wait until the newest sample satisfies predicate; (arrival, data) of it."""
-        return self.wait(lambda rows: rows and predicate(rows[-1][1]) and rows[-1], timeout, what)
 
 
 class Tap:
