@@ -135,7 +135,7 @@ def test_a_unit_that_stops_publishing_stops_the_motion_by_the_watchdog(loop):
     assert stop_at - silence.at <= TIMEOUT + SLACK
     # The unit publishes again: nothing moves unless asked.
     resumed = time.monotonic()
-    status.wait(lambda rows: rows[-1][0] > resumed + 0.5, 5.0, "half a second of status")
+    status.wait_rows(lambda rows: rows[-1][0] > resumed + 0.5, 5.0, "half a second of status")
     assert all(data[N] == 0.0 for t, data in out.rows() if t > stop_at)
     assert svc.get_mode() == gl.Mode.STANDBY
     assert wrapper.state() == RTC.ACTIVE_STATE and unit.state() == RTC.ACTIVE_STATE
@@ -178,7 +178,7 @@ def test_a_peer_killed_9_neither_blocks_nor_crashes_the_writer(loop):
     _kill9(unit)
     # The writer goes on: a second of samples arrives, the motion ends (no width any
     # more) and the dead reader's connector is dropped without anybody's help.
-    out.wait(lambda rows: rows[-1][0] > killed + 1.0, 5.0, "a second of samples after the kill")
+    out.wait_rows(lambda rows: rows[-1][0] > killed + 1.0, 5.0, "a second of samples after the kill")
     wrapper.wait_for(r"WARNING: rtmlite.dataports: port RH_HandCtrlWrapper0.JointGripVel: "
                      r"connector \S+ lost")
     after = wrapper.ec_stats()
@@ -207,7 +207,7 @@ def test_a_hung_reader_holds_the_writer_once_for_the_call_timeout_then_is_droppe
         wrapper.wait_for(r"WARNING: rtmlite.dataports: port RH_HandCtrlWrapper0.JointGripVel: "
                          r"connector \S+ lost \(CORBA.TIMEOUT\(omniORB.TIMEOUT_CallTimedOutOnClient")
         before, since = wrapper.ec_stats(), time.monotonic()
-        out.wait(lambda rows: rows[-1][0] > hang.at + 1.0, 5.0, "a second of samples")
+        out.wait_rows(lambda rows: rows[-1][0] > hang.at + 1.0, 5.0, "a second of samples")
         after = wrapper.ec_stats()
         rate = (after["ticks"] - before["ticks"]) / (time.monotonic() - since)
         status.wait_last(lambda data: data[4] == gl.Reason.WATCHDOG, 2.0, "the motion stopped")

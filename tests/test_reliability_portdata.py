@@ -249,7 +249,7 @@ def test_old_length_samples_after_jointnum_changed_are_dropped(wrapper):
             assert comp.feeds["JointVel"].put(GOOD_JV) == OpenRTM.PORT_OK
             return all(re.search(pattern, comp.since_mark()) for pattern in expected)
         wait_until(warned, 15.0, interval=0.005, what="warnings about the old length")
-        out.wait(lambda rows: len(rows) > 20, 5.0, "JointGripVel samples of the new layout")
+        out.wait(lambda values: len(values) > 20, 5.0, "JointGripVel samples of the new layout")
         assert all(data == [0.0] * 4 for data in out.values())   # nothing of 6-joint data
         assert comp.taps["Th"].samples.count() == 0
         _settle_on_good_input(comp, 3)   # the new layout is served

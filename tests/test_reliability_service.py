@@ -72,7 +72,7 @@ def test_calls_before_any_thpos_refuse_to_move(system):
             assert svc.gripper_close() == gl.Result.STATE_UNKNOWN
             assert svc.gripper_stop() == gl.Result.OK           # stopping is always fine
         assert svc.get_mode() == gl.Mode.STANDBY
-        out.samples.wait(lambda rows: len(rows) >= 50, 5.0, "JointGripVel samples")
+        out.samples.wait(lambda values: len(values) >= 50, 5.0, "JointGripVel samples")
         assert all(data == [0.0] * 7 for data in out.samples.values())
     finally:
         assert wrapper.deactivate() == RTC.RTC_OK
