@@ -21,8 +21,14 @@ import omniORB
 from omniORB import CORBA
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA, SDOPackage
 
-from rh_client.errors import ConnectError, NotActiveError, NotFoundError, RTCError, describe, \
-    is_not_active
+from rh_client.errors import (
+    ConnectError,
+    NotActiveError,
+    NotFoundError,
+    RTCError,
+    describe,
+    is_not_active,
+)
 from rh_client.orb import activate, deactivate
 
 log = logging.getLogger(__name__)

@@ -21,9 +21,9 @@ import tempfile
 
 import rtsprofile.component
 import rtsprofile.composite_type
-import rtsprofile.location
 import rtsprofile.config_set
 import rtsprofile.exec_context
+import rtsprofile.location
 import rtsprofile.port_connectors
 import rtsprofile.ports
 import rtsprofile.rts_profile
@@ -35,6 +35,7 @@ from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
 from rh_client.orb import get_orb
 from rh_client.ports import DATA_TYPE
 from rh_client.processes import NamingService, Process, child_env, rtshell, wait_until
+
 WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper0", "RHUnitSim0", "RMRCStandIn0"
 PROFILE_DATE = "2026-01-01T00:00:00"
 

@@ -5,9 +5,12 @@ Meant for the data path too: a held-back call only compares two floats and count
 allocation, no clock read when the caller passes ``now``, seconds on ``time.monotonic``'s
 clock). Standard library only, so that any component file can use it under either runtime.
 """
+from __future__ import annotations
+
 import logging
 import math
 import time
+from collections.abc import Hashable
 
 __all__ = ["RateLimitedLog", "RateLimitedLogs"]
 
@@ -19,13 +22,14 @@ class RateLimitedLog:
 
     __slots__ = ("_logger", "_interval", "_next", "_suppressed")
 
-    def __init__(self, logger, interval=5.0):
+    def __init__(self, logger: logging.Logger, interval: float = 5.0) -> None:
         self._logger = logger
         self._interval = interval
         self._next = -math.inf
         self._suppressed = 0
 
-    def log(self, level, msg, *args, now=None, exc_info=False):
+    def log(self, level: int, msg: str, *args: object, now: float | None = None,
+            exc_info: bool = False) -> bool:
         """Log ``msg % args`` at ``level`` unless one went out less than ``interval`` ago;
         whether it went out."""
         if now is None:
@@ -41,10 +45,11 @@ class RateLimitedLog:
         self._logger.log(level, msg, *args, exc_info=exc_info)
         return True
 
-    def warning(self, msg, *args, now=None):
+    def warning(self, msg: str, *args: object, now: float | None = None) -> bool:
         return self.log(logging.WARNING, msg, *args, now=now)
 
-    def error(self, msg, *args, now=None, exc_info=False):
+    def error(self, msg: str, *args: object, now: float | None = None,
+              exc_info: bool = False) -> bool:
         return self.log(logging.ERROR, msg, *args, now=now, exc_info=exc_info)
 
 
@@ -52,12 +57,13 @@ class RateLimitedLogs:
     """A :class:`RateLimitedLog` per key (e.g. (component, callback)), made on first use,
     for one logger shared by many sources that must not silence each other."""
 
-    def __init__(self, logger, interval=5.0):
+    def __init__(self, logger: logging.Logger, interval: float = 5.0) -> None:
         self._logger = logger
         self._interval = interval
-        self._by_key = {}
+        self._by_key: dict[Hashable, RateLimitedLog] = {}
 
-    def log(self, level, key, msg, *args, now=None, exc_info=False):
+    def log(self, level: int, key: Hashable, msg: str, *args: object, now: float | None = None,
+            exc_info: bool = False) -> bool:
         """As :meth:`RateLimitedLog.log`, limited per ``key``."""
         limiter = self._by_key.get(key)
         if limiter is None:

@@ -20,14 +20,18 @@ def child_env(**extra):
     return processes.child_env([REPO, RTCTREE_STUBS], **extra)
 
 
-def Process(argv, env=None, cwd=None, **kwargs):
-    """A child process (see rh_client.processes.Process) of the working tree."""
-    return processes.Process(argv, env=env or child_env(), cwd=cwd or REPO, **kwargs)
+class Process(processes.Process):
+    """A child process of the working tree."""
+
+    def __init__(self, argv, env=None, cwd=None, **kwargs):
+        super().__init__(argv, env=env or child_env(), cwd=cwd or REPO, **kwargs)
 
 
-def Processes():
+class Processes(processes.Processes):
     """Child processes of the working tree, stopped together (stop_all)."""
-    return processes.Processes(env=child_env(), cwd=REPO)
+
+    def __init__(self):
+        super().__init__(env=child_env(), cwd=REPO)
 
 
 def rtshell(command, *args, timeout=60, check=True):
