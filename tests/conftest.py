@@ -65,8 +65,8 @@ def processes():
 @pytest.fixture(scope="module")
 def orb():
     """rh_client's ORB (the one rh-gripper and the system launcher use)."""
-    from rh_client import rtc as rtclib
-    return rtclib.get_orb()
+    from rh_client.orb import get_orb
+    return get_orb()
 
 
 # ---- the reliability tests: the test process as a plain omniORBpy peer (corba_peer) -------
@@ -75,8 +75,9 @@ def orb():
 def client_orb():
     """The test process's ORB for one module, destroyed after the module's processes."""
     import corba_peer
+    from rh_client.orb import shutdown_orb
     yield corba_peer.orb()
-    corba_peer.shutdown_orb()
+    shutdown_orb()
 
 
 @pytest.fixture(scope="module")

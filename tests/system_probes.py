@@ -7,7 +7,8 @@ import time
 import rtsupport
 from rh_client import cli
 from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client.naming import Naming
+from rh_client.ports import Samples, Tap, find_port
 from rh_client import system as rhsystem
 
 N = 6
@@ -18,13 +19,13 @@ SLACK = 0.35   # s: polling and scheduling on a busy machine
 
 
 def component(orb, system, instance):
-    return rtclib.Naming(orb, system.naming).find_component(instance)[1]
+    return Naming(orb, system.naming).find_component(instance)[1]
 
 
 def tap(orb, system, instance, port, samples=None, subscription="new"):
-    samples = samples or rtclib.Samples()
-    return rtclib.Tap(orb, rtclib.find_port(component(orb, system, instance), port), samples,
-                      subscription=subscription), samples
+    samples = samples or Samples()
+    return Tap(orb, find_port(component(orb, system, instance), port), samples,
+               subscription=subscription), samples
 
 
 def service(orb, system):
@@ -33,8 +34,8 @@ def service(orb, system):
 
 def connectors(orb, naming, port_name):
     """The connector profiles of one of the wrapper's ports."""
-    rtc = rtclib.Naming(orb, naming).find_component(WRAPPER)[1]
-    return rtclib.find_port(rtc, port_name).get_connector_profiles()
+    rtc = Naming(orb, naming).find_component(WRAPPER)[1]
+    return find_port(rtc, port_name).get_connector_profiles()
 
 
 def wait_standby(gripper, timeout=15.0):

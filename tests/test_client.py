@@ -14,7 +14,7 @@ import pytest
 import rtsupport
 from rh_client import cli
 from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client.orb import get_orb
 from rh_client import system as rhsystem
 from system_probes import connectors
 
@@ -26,7 +26,7 @@ def gripper(naming, *args, component=WRAPPER):
     """rh-gripper in this process: (exit status, output)."""
     out = io.StringIO()
     status = cli.main(["--naming", naming, "--component", component] + list(args),
-                      orb=rtclib.get_orb(), out=out)
+                      orb=get_orb(), out=out)
     return status, out.getvalue()
 
 

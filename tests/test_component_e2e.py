@@ -12,7 +12,7 @@ import openrtm_mixed
 import rtsupport
 from rh_client import cli
 from rh_client import codes
-from rh_client import rtc as rtclib
+from rh_client.ports import Injector, find_port
 from rh_client import system as rhsystem
 from rtctree.rtc import OpenRTM
 from system_probes import (
@@ -206,8 +206,8 @@ def wrapper_alone(naming_service, tmp_path):
 def test_bad_port_data_is_dropped_counted_and_moves_nothing(orb, wrapper_alone):
     system = wrapper_alone
     rtc = component(orb, system, WRAPPER)
-    thpos = rtclib.Injector(orb, rtclib.find_port(rtc, "ThPos"))
-    jointvel = rtclib.Injector(orb, rtclib.find_port(rtc, "JointVel"))
+    thpos = Injector(orb, find_port(rtc, "ThPos"))
+    jointvel = Injector(orb, find_port(rtc, "JointVel"))
     jgv_tap, jgv = tap(orb, system, WRAPPER, "JointGripVel")
     gripper = service(orb, system)
     try:
