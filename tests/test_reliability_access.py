@@ -19,10 +19,11 @@ from rtctree.rtc import RTC
 
 import gripper_logic as gl
 import rtsupport
+from rh_client.processes import omninames_binary
 from rtsupport import free_port, rtshell
 from corba_peer import WRAPPER, Component, orb, resolve, service
 
-CATIOR = os.path.join(os.path.dirname(rtsupport.OMNINAMES), "catior")
+CATIOR = os.path.join(os.path.dirname(omninames_binary()), "catior")
 
 DEFAULT_ARGS = "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"   # OpenRTM's
 LOCAL_ONLY = DEFAULT_ARGS + ' -ORBserverTransportRule "localhost tcp"' \
