@@ -12,29 +12,27 @@ Ports (spec 3.1, all ``RTC::TimedDoubleSeq``; n = ``jointnum``):
                                reason code; on every change and at ``status_rate``
     Service ComRHHandWrap      provider ``com_tool_ctrl`` (instance name ``com_tool_ctrl``)
 
-The gripper itself is :mod:`gripper_logic`; the port layouts and units come from
-:mod:`rh_hardware`; this file is the glue between them and OpenRTM. It runs unchanged on
-OpenRTM-aist-Python when that is importable and on the project's runtime (rtmlite)
-otherwise (see :mod:`rtmlite.runtime`).
+The gripper itself is :mod:`gripper_logic`; the configuration table is
+:mod:`rh_parameters`; the per-cycle data path is :mod:`rh_data_path`; this file is the
+glue between them and OpenRTM: ports, the service servant, the callbacks, the entry
+points. It runs unchanged on OpenRTM-aist-Python when that is importable and on the
+project's runtime (rtmlite) otherwise (see :mod:`rtmlite.runtime`).
 
-Configuration comes from one table, :data:`PARAMETERS`: the OpenRTM spec list, the
-committed ``RH_HandCtrlWrapper.conf`` and the README's table are generated from it
-(``python docs/gen_params.py``). Every parameter is bound as a string and parsed here,
-so that a value that does not parse or check is refused with a log message and the
-previous valid value stays in force, on OpenRTM as on rtmlite.
+Every parameter is bound as a string and parsed by :mod:`rh_parameters`, so that a value
+that does not parse or check is refused with a log message and the previous valid value
+stays in force, on OpenRTM as on rtmlite.
 """
 from __future__ import annotations
 
-import dataclasses
 import logging
-import math
 import sys
 import time
-from typing import Callable
 
 import gripper_logic as gl
-import rh_hardware as rh
+from rh_data_path import STATUS_FIELDS, DataPath
 from rh_idl import _GlobalIDL__POA
+from rh_parameters import (DEFAULT_RAW, LAYOUT_PARAMS, PARAMETER_NAMES, PARAMETERS,
+                           SettingsError, parse_settings, parse_value, spec_list)
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RH_HandCtrlWrapper")
@@ -47,410 +45,22 @@ SERVICE_INSTANCE = "com_tool_ctrl"
 """The provider's interface instance name. rtcon pairs service ports by instance name, so
 an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
 
-STATUS_FIELDS = ("mode", "condition", "width", "held_width", "reason")
-UNKNOWN_WIDTH = -1.0
 MAX_READS_PER_CYCLE = 64
 """Bound on samples taken from one InPort per cycle, so a flooding peer cannot stall the
 execution context; the rest wait for the next cycle."""
-WARNING_INTERVAL = 5.0
-"""Seconds between two warnings about the same kind of bad input."""
 
-
-# --- the configuration table -----------------------------------------------------------
-
-def _real(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise ValueError("must be finite")
-    return value
-
-
-def _positive(text: str) -> float:
-    value = _real(text)
-    if value <= 0.0:
-        raise ValueError("must be > 0")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = _real(text)
-    if value < 0.0:
-        raise ValueError("must be >= 0")
-    return value
-
-
-def _jointnum(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise ValueError("must be >= 1")
-    if value > rh.MAX_JOINTNUM:
-        raise ValueError("must be <= %d" % rh.MAX_JOINTNUM)
-    return value
-
-
-def _unit(text: str) -> rh.LengthUnit:
-    return rh.LengthUnit.parse(text)
-
-
-@dataclasses.dataclass(frozen=True)
-class Param:
-    """One configuration parameter: how it is named, typed, defaulted, checked, documented.
-
-    ``parse`` turns the configuration string into the value or raises ValueError; checks
-    between parameters (e.g. max_width against the stroke) are the gripper logic's
-    (:meth:`gripper_logic.GripperConfig.validated`). ``applies`` is "live" (taken at the
-    end of the cycle in which it is set) or "activation" (taken at the next activation).
-    """
-
-    name: str
-    type: str            # the OpenRTM __type__: double, int, string
-    default: str
-    unit: str
-    check: str           # RTSystemEditor's __constraints__ syntax; cross checks in doc
-    applies: str
-    parse: Callable[[str], object]
-    doc: str
-    field: str | None = None  # the GripperConfig field it sets, if any
-    widget: str = "text"
-
-
-def _logic_default(field: str) -> str:
-    """The gripper logic's own default, so no default is written twice."""
-    return repr(getattr(gl.GripperConfig(), field))
-
-
-PARAMETERS: tuple[Param, ...] = (
-    Param("max_width", "double", _logic_default("max_width"), "length", "0<x", "live",
-          _positive, "maximum opening width; at most the stroke, 0.07 m", "max_width"),
-    Param("grip_vel", "double", _logic_default("grip_vel"), "length/s", "0<x", "live",
-          _positive, "open/close velocity", "grip_vel"),
-    Param("jointnum", "int", "6", "-", "1<=x<=%d" % rh.MAX_JOINTNUM, "activation", _jointnum,
-          "number of arm joints; sets the port lengths", widget="spin"),
-    Param("length_unit", "string", "m", "-", "(m,mm)", "activation", _unit,
-          "unit of the width on ThPos, the gripper velocity on JointGripVel, GripperStatus "
-          "and every length parameter here", widget="radio"),
-    Param("tolerance", "double", _logic_default("tolerance"), "length", "0<x", "live",
-          _positive, "band around 0 and max_width taken as closed / open; below "
-          "max_width/2", "tolerance"),
-    Param("stall_distance", "double", _logic_default("stall_distance"), "length", "0<x",
-          "live", _positive, "less progress than this within stall_time is a stall "
-          "(closing: object grasped; opening: obstruction)", "stall_distance"),
-    Param("stall_time", "double", _logic_default("stall_time"), "s", "0<x", "live",
-          _positive, "window of the stall detection", "stall_time"),
-    Param("motion_timeout", "double", _logic_default("timeout"), "s", "0<=x", "live",
-          _non_negative, "longest motion; 0 = a full stroke's time * 1.5 + 1 s", "timeout"),
-    Param("hold_vel", "double", _logic_default("hold_vel"), "length/s", "0<=x", "live",
-          _non_negative, "closing velocity kept after a grasp (0 = none); at most grip_vel",
-          "hold_vel"),
-    Param("width_timeout", "double", _logic_default("width_timeout"), "s", "0<x", "live",
-          _positive, "a motion stops when no valid ThPos came for this long",
-          "width_timeout"),
-    Param("jointvel_timeout", "double", "0.1", "s", "0<x", "live", _positive,
-          "joint velocities older than this (a stale RMRC) are sent as zeros"),
-    Param("status_rate", "double", "10.0", "Hz", "0<x", "live", _positive,
-          "rate of the periodic GripperStatus write (changes are written at once)"),
-)
-PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
-_BY_NAME = {p.name: p for p in PARAMETERS}
-LENGTH_UNIT_PARAMS = tuple(p.name for p in PARAMETERS if p.unit.startswith("length"))
-LAYOUT_PARAMS = tuple(p.name for p in PARAMETERS if p.applies == "activation")
-
-
-def spec_list() -> list[str]:
-    """The OpenRTM component spec: profile keys, then defaults and RTSE's metadata sets."""
-    spec = ["implementation_id", TYPE_NAME,
-            "type_name", TYPE_NAME,
-            "description", "RH gripper open/close velocity wrapper (used with RMRC)",
-            "version", "1.0.0",
-            "vendor", "rh-handctrlwrapper",
-            "category", CATEGORY,
-            "activity_type", "PERIODIC",
-            "kind", "DataFlowComponent",
-            "max_instance", "1",
-            "language", "Python",
-            "lang_type", "SCRIPT"]
-    for p in PARAMETERS:
-        spec += ["conf.default." + p.name, p.default]
-    for p in PARAMETERS:
-        spec += ["conf.__widget__." + p.name, p.widget,
-                 "conf.__type__." + p.name, p.type,
-                 "conf.__constraints__." + p.name, p.check]
-    spec.append("")
-    return spec
-
-
-rh_handctrlwrapper_spec = spec_list()
-
-
-def conf_text() -> str:
-    """The committed RH_HandCtrlWrapper.conf: every parameter with its default."""
-    lines = ["# RH_HandCtrlWrapper.conf -- generated from PARAMETERS in RH_HandCtrlWrapper.py",
-             "# by `python docs/gen_params.py`; OpenRTM keys, read by rtcd and rtmlite alike.",
-             "configuration.active_config: default"]
-    for p in PARAMETERS:
-        lines.append("# %s [%s] %s; %s; applies: %s" % (p.name, p.unit, p.check, p.doc, p.applies))
-        lines.append("conf.default.%s: %s" % (p.name, p.default))
-    return "\n".join(lines) + "\n"
-
-
-def markdown_table() -> str:
-    """The README's configuration table."""
-    rows = ["| name | type | default | unit | check | applies | meaning |",
-            "|---|---|---|---|---|---|---|"]
-    for p in PARAMETERS:
-        rows.append("| `%s` | %s | `%s` | %s | `%s` | %s | %s |" % (
-            p.name, p.type, p.default, p.unit, p.check, p.applies, p.doc))
-    return "\n".join(rows) + "\n"
-
-
-class SettingsError(ValueError):
-    """A configuration value is refused; ``name`` is the parameter."""
-
-    def __init__(self, name: str, problem: str):
-        super().__init__("%s: %s" % (name, problem))
-        self.name = name
-
-
-def parse_value(name: str, text: str) -> object:
-    """One parameter's string -> value; SettingsError naming it when refused."""
-    try:
-        return _BY_NAME[name].parse(str(text).strip())
-    except (TypeError, ValueError) as err:
-        raise SettingsError(name, "%r refused: %s" % (text, err)) from None
-
-
-@dataclasses.dataclass(frozen=True)
-class Settings:
-    """A complete, checked configuration; lengths of ``gripper`` in metres."""
-
-    jointnum: int
-    unit: rh.LengthUnit
-    gripper: gl.GripperConfig
-    jointvel_timeout: float
-    status_period: float
-
-
-def parse_settings(raw: dict[str, str]) -> Settings:
-    """Configuration strings -> Settings, or SettingsError naming the first bad parameter
-    (for a conflict between parameters, the one the gripper logic names)."""
-    values = {name: parse_value(name, raw[name]) for name in PARAMETER_NAMES}
-    unit = values["length_unit"]
-    fields = {}
-    for p in PARAMETERS:
-        if p.field:
-            value = values[p.name]
-            fields[p.field] = unit.to_metres(value) if p.name in LENGTH_UNIT_PARAMS else value
-    try:
-        gripper = gl.GripperConfig(max_width_limit=rh.GRIPPER_MAX_WIDTH_M, **fields).validated()
-    except gl.ConfigError as err:
-        name = next((p.name for p in PARAMETERS if p.field == err.field), err.field)
-        problem = str(err)
-        if problem.startswith(err.field + ": "):     # ConfigError names its field first
-            problem = problem[len(err.field) + 2:]
-        raise SettingsError(name, problem) from None
-    return Settings(values["jointnum"], unit, gripper, values["jointvel_timeout"],
-                    1.0 / values["status_rate"])
-
-
-DEFAULT_RAW = {p.name: p.default for p in PARAMETERS}
-
-
-# --- the per-cycle data path (no CORBA, no clock) --------------------------------------
-
-class RateLimitedWarning:
-    """Warn at once the first time, then at most every ``interval`` s with a count."""
-
-    def __init__(self, logger: logging.Logger, interval: float = WARNING_INTERVAL):
-        self._log = logger
-        self._interval = interval
-        self._next = -math.inf
-        self._suppressed = 0
-
-    def __call__(self, now: float, msg: str, *args) -> None:
-        if now < self._next:
-            self._suppressed += 1
-            return
-        if self._suppressed:
-            msg += " (%d similar not logged in the last %.0f s)"
-            args += (self._suppressed, self._interval)
-        self._log.warning(msg, *args)
-        self._suppressed = 0
-        self._next = now + self._interval
-
-
-class DataPath:
-    """ThPos/JointVel samples -> Th, JointGripVel, GripperStatus, around the gripper logic.
-
-    The buffers (``th``, ``joint_grip_vel``, ``status``) are allocated once per layout
-    and updated in place each cycle; the component's port data objects hold the same
-    lists. Times are seconds on one monotonic clock, passed in by the caller.
-    """
-
-    def __init__(self, logic: gl.GripperLogic, settings: Settings):
-        self.logic = logic
-        self.dropped = {"ThPos": 0, "JointVel": 0}
-        self._warn = {"ThPos": RateLimitedWarning(log), "JointVel": RateLimitedWarning(log)}
-        self.settings = settings
-        self.layout(settings.jointnum, settings.unit)
-        self.reset(0.0)
-
-    def layout(self, jointnum: int, unit: rh.LengthUnit) -> None:
-        """(Re)allocate the buffers for ``jointnum`` joints; lengths in ``unit`` on the ports."""
-        self.jointnum = jointnum
-        self.unit = unit
-        self._per_metre = unit.per_metre
-        self.th = [0.0] * jointnum
-        self.joint_grip_vel = [0.0] * (jointnum + 1)
-        self.status = [float(gl.ERROR), float(gl.Condition.UNKNOWN), UNKNOWN_WIDTH, 0.0, 0.0]
-        self._jointvel = [0.0] * jointnum
-
-    def reset(self, now: float) -> None:
-        """Forget the inputs (at activation): no width yet, joint velocities stale, zeros out."""
-        self.width = None
-        self._jointvel_time = -math.inf
-        self._jointvel_fresh = False
-        self._mode_seen = self._cond_seen = None
-        self._next_status = now
-        self.stop_output()
-
-    def take_thpos(self, values, now: float) -> bool:
-        """A ThPos sample: copy its angles to ``th`` and its width (m) to ``width``.
-
-        Returns False, counting and (rate-limited) warning, for a wrong length, a value
-        that is not finite or one beyond rh_hardware's plausible bounds (an angle, the
-        width); nothing of a dropped sample is used.
-        """
-        n = self.jointnum
-        if not self._valid("ThPos", values, n + 1, now, "%d joint angles + width" % n):
-            return False
-        th = self.th
-        for i in range(n):
-            th[i] = values[i]
-        self.width = values[n] / self._per_metre
-        return True
-
-    def take_jointvel(self, values, now: float) -> bool:
-        """A JointVel sample; it stays in use until ``jointvel_timeout`` after ``now``."""
-        n = self.jointnum
-        if not self._valid("JointVel", values, n, now, "%d joint velocities" % n):
-            return False
-        self._jointvel[:] = values
-        self._jointvel_time = now
-        return True
-
-    def _valid(self, port: str, values, length: int, now: float, what: str) -> bool:
-        if len(values) == length and self._within_bounds(port, values):
-            return True
-        if len(values) != length:
-            problem = "%d values, expected %d (%s)" % (len(values), length, what)
-        else:
-            try:
-                rh.check_finite(values, port)
-                self._check_plausible(port, values)
-                problem = "a value outside the plausible bounds"  # the same bounds as above
-            except rh.PortDataError as err:
-                problem = str(err)
-        self.dropped[port] += 1
-        self._warn[port](now, "%s: dropped a sample: %s; %d dropped since start",
-                         port, problem, self.dropped[port])
-        return False
-
-    def _within_bounds(self, port: str, values) -> bool:
-        """The 1 kHz path: one comparison per value, no exception. NaN and infinities fail
-        the comparisons, so this accepts exactly what check_finite and _check_plausible
-        accept; they run only for a sample that fails, to say what is wrong."""
-        try:
-            if port == "ThPos":
-                n = self.jointnum
-                margin = rh.PLAUSIBLE_WIDTH_MARGIN_M
-                if not -margin <= values[n] / self._per_metre <= rh.GRIPPER_MAX_WIDTH_M + margin:
-                    return False
-                bound = rh.PLAUSIBLE_ANGLE_RAD
-                values = values[:n]
-            else:
-                bound = rh.PLAUSIBLE_JOINT_SPEED_RAD_S
-            for value in values:
-                if not -bound <= value <= bound:
-                    return False
-            return True
-        except TypeError:           # not a number: the detailed check names it
-            return False
-
-    def _check_plausible(self, port: str, values) -> None:
-        """PortDataError for finite values that no working unit or RMRC sends."""
-        n = self.jointnum
-        if port == "ThPos":
-            rh.check_magnitude(values, port, rh.PLAUSIBLE_ANGLE_RAD, n)
-            rh.check_width(values[n] / self._per_metre, port, n)
-        else:
-            rh.check_magnitude(values, port, rh.PLAUSIBLE_JOINT_SPEED_RAD_S)
-
-    def step(self, now: float, dt: float, width: float | None) -> None:
-        """One cycle: run the logic on ``width`` (None: no new one) and fill joint_grip_vel."""
-        n = self.jointnum
-        out = self.joint_grip_vel
-        fresh = now - self._jointvel_time <= self.settings.jointvel_timeout
-        if fresh:
-            out[:n] = self._jointvel
-        if fresh != self._jointvel_fresh:
-            self._jointvel_fresh = fresh
-            if fresh:
-                log.info("JointVel: receiving joint velocities")
-            else:
-                for i in range(n):
-                    out[i] = 0.0
-                log.warning("JointVel: none for %.3f s (stale RMRC?): joint velocities are "
-                            "sent as 0 until new ones arrive", self.settings.jointvel_timeout)
-        out[n] = self.logic.step(width, dt) * self._per_metre
-
-    def stop_output(self) -> None:
-        """All-zero JointGripVel (activation, deactivation, abort, error)."""
-        out = self.joint_grip_vel
-        for i in range(len(out)):
-            out[i] = 0.0
-
-    def status_due(self, now: float) -> bool:
-        """Whether GripperStatus is to be written now (a change of mode or condition, or
-        the periodic tick); if so ``status`` holds the new values."""
-        logic = self.logic
-        mode = logic.get_mode()
-        cond = logic.get_cond()
-        changed = mode != self._mode_seen or cond != self._cond_seen
-        if not changed and now < self._next_status:
-            return False
-        self._mode_seen, self._cond_seen = mode, cond
-        self._next_status = now + self.settings.status_period
-        self.fill_status()
-        if changed:
-            self._log_change()
-        return True
-
-    def fill_status(self) -> None:
-        """Status values as the service would answer (mode/condition -1 while not active)."""
-        s = self.logic.status()
-        per_metre = self._per_metre
-        enabled = self.logic.enabled
-        self.status[0] = float(s.mode) if enabled else float(gl.ERROR)
-        self.status[1] = float(s.condition) if enabled else float(gl.ERROR)
-        self.status[2] = s.width * per_metre if math.isfinite(s.width) else UNKNOWN_WIDTH
-        self.status[3] = s.held_width * per_metre
-        self.status[4] = float(s.reason)
-
-    def _log_change(self) -> None:
-        mode, cond, width, held, reason = self.status
-        log.info("gripper: mode %s, condition %s, width %s, reason %s%s",
-                 _name(gl.Mode, mode), _name(gl.Condition, cond),
-                 "unknown" if width == UNKNOWN_WIDTH else "%.4g %s" % (width, self.unit.value),
-                 _name(gl.Reason, reason),
-                 ", holding an object at %.4g %s" % (held, self.unit.value) if held else "")
-
-
-def _name(enum_type, value: float) -> str:
-    """A code's name for log lines; -1 where the enum has none means "not active"."""
-    try:
-        return enum_type(int(value)).name
-    except ValueError:
-        return "NOT_ACTIVE" if int(value) == gl.ERROR else str(value)
+rh_handctrlwrapper_spec = spec_list([
+    "implementation_id", TYPE_NAME,
+    "type_name", TYPE_NAME,
+    "description", "RH gripper open/close velocity wrapper (used with RMRC)",
+    "version", "1.0.0",
+    "vendor", "rh-handctrlwrapper",
+    "category", CATEGORY,
+    "activity_type", "PERIODIC",
+    "kind", "DataFlowComponent",
+    "max_instance", "1",
+    "language", "Python",
+    "lang_type", "SCRIPT"])
 
 
 # --- the service -----------------------------------------------------------------------
@@ -615,7 +225,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         """rtmlite's validator hook (OpenRTM never calls it): refuse a value that does not
         parse or check, so that rtconf reports it at once. Checks between parameters are
         left to the apply point, where the other new values of the same set are known."""
-        if name not in _BY_NAME:
+        if name not in PARAMETER_NAMES:
             return None
         try:
             parse_value(name, value_str)

@@ -158,7 +158,7 @@ class GripperConfig:
     tolerance: float = 0.0005
     stall_distance: float = 0.0005
     stall_time: float = 0.2
-    timeout: float = 0.0
+    motion_timeout: float = 0.0
     """Motion timeout; 0 means derived, see effective_timeout()."""
     hold_vel: float = 0.0
     """Closing velocity kept after a grasp (no force sensor); 0 disables the squeeze."""
@@ -168,9 +168,9 @@ class GripperConfig:
     """The hardware's stroke, given by the caller; max_width may not exceed it."""
 
     def effective_timeout(self) -> float:
-        """The motion timeout: ``timeout``, or if 0, a full stroke's time * 1.5 + 1 s."""
-        if self.timeout:
-            return self.timeout
+        """The motion timeout: ``motion_timeout``, or if 0, a full stroke's time * 1.5 + 1 s."""
+        if self.motion_timeout:
+            return self.motion_timeout
         return self.max_width / self.grip_vel * 1.5 + 1.0
 
     def validated(self) -> GripperConfig:
@@ -185,7 +185,7 @@ class GripperConfig:
                      "stall_distance", "stall_time", "width_timeout"):
             if values[name] <= 0.0:
                 raise ConfigError(name, f"must be > 0 (got {values[name]!r})")
-        for name in ("timeout", "hold_vel"):
+        for name in ("motion_timeout", "hold_vel"):
             if values[name] < 0.0:
                 raise ConfigError(name, f"must be >= 0 (got {values[name]!r})")
         cfg = GripperConfig(**values)
@@ -202,9 +202,9 @@ class GripperConfig:
                                                 f"{STALL_MARGIN:g} of grip_vel * stall_time; "
                                                 "a free motion would look like a stall")
         if cfg.effective_timeout() < cfg.max_width / cfg.grip_vel:
-            raise ConfigError("timeout", f"{cfg.timeout!r} s is shorter than a full stroke "
-                                         f"(max_width / grip_vel = "
-                                         f"{cfg.max_width / cfg.grip_vel:g} s)")
+            raise ConfigError("motion_timeout", f"{cfg.motion_timeout!r} s is shorter than a "
+                                                f"full stroke (max_width / grip_vel = "
+                                                f"{cfg.max_width / cfg.grip_vel:g} s)")
         return cfg
 
 

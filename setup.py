@@ -46,7 +46,8 @@ setup(
     version="0.1.0",
     description="RH_HandCtrlWrapper: gripper open/close velocity RT-Component for the NEDO RH arm",
     python_requires=">=3.10",
-    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_hardware"],
+    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
+                "rh_parameters", "rh_unit"],
     packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE,
               STUB_PACKAGE + "._GlobalIDL", STUB_PACKAGE + "._GlobalIDL__POA"],
     package_data={"rtmlite": ["README.md"]},
@@ -59,7 +60,6 @@ setup(
         "rtsprofile-aist>=4.1.6",
         "PyYAML",  # rtsprofile (rtcryo/rtresurrect) imports yaml without declaring it
         "numpy",
-        "pyserial",
         "matplotlib",  # the demo's PNG plot
     ],
     extras_require={"test": ["pytest", "hypothesis"]},

@@ -3,11 +3,16 @@
 
 JointGripVel (jointnum+1: joint velocities [rad/s], gripper velocity [length_unit/s]) in,
 ThPos (jointnum+1: joint angles [rad], gripper width [length_unit]) out, every cycle;
-:class:`rh_hardware.SimulatedUnit` integrates the commands. An object of
+the unit is the hardware backend ``backend`` names (:func:`rh_unit.open_backend`), by
+default :class:`rh_unit.SimulatedUnit`, which integrates the commands. An object of
 ``object_width`` (0: none) sits between the fingers: closing stops on it.
 
 Configuration (strings, checked here; a bad value is logged and the previous one kept):
 
+    backend          sim://  the unit, as a backend URL (python-can's ``interface=``
+                             style): ``sim://``, with options such as
+                             ``sim://?speed_limit=0.1``; a scheme that is not
+                             implemented (``rs485://``) is refused   (at activation *)
     jointnum         6      joints of the arm                       (at activation)
     length_unit      m      unit of the width and gripper velocity  (at activation)
     width            0.07   width at the start                      (at activation *)
@@ -15,8 +20,8 @@ Configuration (strings, checked here; a bad value is logged and the previous one
     object_width     0      object between the fingers; 0 = none     (live)
     command_timeout  0.1    s without a valid JointGripVel before the unit stops (live)
 
-(*) The unit is built at the first activation and rebuilt at a later activation only
-when one of jointnum, length_unit, width, joint_angles has changed: a deactivation alone
+(*) The unit is opened at the first activation and again at a later activation only
+when one of backend, jointnum, length_unit, width, joint_angles has changed: a deactivation alone
 leaves the hand where it is, as the real one would.
 """
 import logging
@@ -25,15 +30,16 @@ import sys
 import time
 
 import rh_hardware as rh
+import rh_unit
 from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RHUnitSim")
 
 TYPE_NAME = "RHUnitSim"
-PARAMS = (("jointnum", "6"), ("length_unit", "m"), ("width", "0.07"),
+PARAMS = (("backend", "sim://"), ("jointnum", "6"), ("length_unit", "m"), ("width", "0.07"),
           ("joint_angles", "0"), ("object_width", "0"), ("command_timeout", "0.1"))
-INITIAL_STATE = ("jointnum", "length_unit", "width", "joint_angles")
+INITIAL_STATE = ("backend", "jointnum", "length_unit", "width", "joint_angles")
 WARNING_INTERVAL = 5.0
 
 rhunitsim_spec = component_spec(TYPE_NAME, "Simulated RH manipulation unit (JointGripVel in, "
@@ -41,14 +47,17 @@ rhunitsim_spec = component_spec(TYPE_NAME, "Simulated RH manipulation unit (Join
 
 
 def build_unit(raw):
-    """(unit, LengthUnit) from the initial-state strings; ValueError naming the parameter."""
+    """(unit, LengthUnit) from the initial-state strings: the backend the ``backend`` URL
+    names, opened with the other values; ValueError naming the parameters, also for a
+    backend that is not implemented."""
     try:
         jointnum = int(raw["jointnum"])
         length_unit = rh.LengthUnit.parse(raw["length_unit"])
         width = length_unit.to_metres(float(raw["width"]))
         angles = per_joint(raw["joint_angles"], jointnum, "joint_angles")
-        unit = rh.SimulatedUnit(jointnum=jointnum, width=width, joint_angles=angles)
-    except (TypeError, ValueError) as err:
+        unit = rh_unit.open_backend(raw["backend"].strip(), jointnum=jointnum, width=width,
+                                    joint_angles=angles)
+    except (TypeError, ValueError, rh_unit.BackendError) as err:
         raise ValueError("initial state %s refused: %s" % (
             ", ".join("%s=%r" % (k, raw[k]) for k in INITIAL_STATE), err)) from None
     return unit, length_unit

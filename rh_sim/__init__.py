@@ -1,7 +1,8 @@
 """Stand-ins for running RH_HandCtrlWrapper without the robot, as components of their own.
 
 - :mod:`rh_sim.RHUnitSim`: the RH manipulation unit, simulated (JointGripVel in, ThPos
-  out), built on :class:`rh_hardware.SimulatedUnit`.
+  out), built on :class:`rh_unit.SimulatedUnit` (or
+  another backend of :func:`rh_unit.open_backend`).
 - :mod:`rh_sim.RMRCStandIn`: a joint-velocity source in place of RMRC (Th in, JointVel
   out): zeros, constant velocities or a gentle sine.
 

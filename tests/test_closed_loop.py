@@ -4,6 +4,7 @@ defaults (max_width 0.07 m, grip_vel 0.01 m/s)."""
 import pytest
 
 import rh_hardware as rh
+import rh_unit
 from gripper_logic import Condition, GripperConfig, GripperLogic, Mode, Reason, Result
 
 DT = 0.001
@@ -64,7 +65,7 @@ def make_loop(request):
     units = []
 
     def make(**unit_options):
-        unit = rh.SimulatedUnit(jointnum=jointnum, **unit_options)
+        unit = rh_unit.SimulatedUnit(jointnum=jointnum, **unit_options)
         units.append(unit)
         return Loop(unit, length_unit)
 

@@ -11,6 +11,8 @@ from hypothesis import given, settings, strategies as st
 import RH_HandCtrlWrapper as w
 import gripper_logic as gl
 import rh_hardware as rh
+import rh_parameters as params
+import rh_data_path as data_path
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 N = 6
@@ -18,16 +20,16 @@ DT = 0.001
 
 
 def settings_for(**overrides):
-    raw = dict(w.DEFAULT_RAW)
+    raw = dict(params.DEFAULT_RAW)
     raw.update({k: str(v) for k, v in overrides.items()})
-    return w.parse_settings(raw)
+    return params.parse_settings(raw)
 
 
 def make_path(**overrides):
     s = settings_for(**overrides)
     logic = gl.GripperLogic(s.gripper)
     logic.enable()
-    return w.DataPath(logic, s)
+    return data_path.DataPath(logic, s)
 
 
 # ---- the table and its derivations ------------------------------------------------------
@@ -35,23 +37,23 @@ def make_path(**overrides):
 def test_spec_defaults_are_the_tables_and_the_logics():
     spec = w.rh_handctrlwrapper_spec
     pairs = dict(zip(spec[0::2], spec[1::2]))
-    for p in w.PARAMETERS:
+    for p in params.PARAMETERS:
         assert pairs["conf.default." + p.name] == p.default
         assert pairs["conf.__type__." + p.name] == p.type
     assert (pairs["conf.default.max_width"], pairs["conf.default.grip_vel"],
             pairs["conf.default.jointnum"]) == ("0.07", "0.01", "6")   # the spec's defaults
-    assert w.parse_settings(w.DEFAULT_RAW).gripper == gl.GripperConfig().validated()
+    assert params.parse_settings(params.DEFAULT_RAW).gripper == gl.GripperConfig().validated()
     assert spec[-1] == "" and len(spec) % 2 == 1
 
 
 def test_committed_conf_file_is_the_generated_one():
     with open(os.path.join(REPO, "RH_HandCtrlWrapper.conf"), encoding="utf-8") as f:
-        assert f.read() == w.conf_text(), "run: python docs/gen_params.py"
+        assert f.read() == params.conf_text(), "run: python docs/gen_params.py"
 
 
 def test_readme_table_is_the_generated_one():
     with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
-        assert w.markdown_table() in f.read(), "run: python docs/gen_params.py"
+        assert params.markdown_table() in f.read(), "run: python docs/gen_params.py"
 
 
 @pytest.mark.parametrize("name, text", [
@@ -61,8 +63,8 @@ def test_readme_table_is_the_generated_one():
     ("jointvel_timeout", "x"),
 ])
 def test_bad_values_are_refused_by_name(name, text):
-    with pytest.raises(w.SettingsError) as err:
-        w.parse_value(name, text)
+    with pytest.raises(params.SettingsError) as err:
+        params.parse_value(name, text)
     assert err.value.name == name and repr(text) in str(err.value)
 
 
@@ -81,7 +83,7 @@ def test_lengths_are_read_in_the_length_unit():
     ({"motion_timeout": "1"}, "motion_timeout"),   # shorter than a stroke
 ])
 def test_conflicts_between_parameters_name_the_logics_field(overrides, culprit):
-    with pytest.raises(w.SettingsError) as err:
+    with pytest.raises(params.SettingsError) as err:
         settings_for(**overrides)
     assert err.value.name == culprit
 
@@ -97,7 +99,7 @@ def component():
 
 def set_conf(comp, **values):
     for name, value in values.items():
-        comp._holders[w.PARAMETER_NAMES.index(name)][0] = str(value)
+        comp._holders[params.PARAMETER_NAMES.index(name)][0] = str(value)
 
 
 def test_a_bad_live_value_is_refused_once_and_the_previous_stays(component, caplog):
@@ -118,7 +120,7 @@ def test_a_conflict_refuses_the_change_the_logic_names(component):
     set_conf(component, grip_vel="0.005", motion_timeout="10")  # 14 s stroke > 10 s timeout
     component._update_live_configuration()
     cfg = component._logic.config
-    assert (cfg.grip_vel, cfg.timeout) == (0.005, 0.0)
+    assert (cfg.grip_vel, cfg.motion_timeout) == (0.005, 0.0)
 
 
 def test_a_conflict_with_an_unchanged_value_refuses_every_change(component):
@@ -186,7 +188,7 @@ def test_warnings_about_bad_samples_are_rate_limited(caplog):
     with caplog.at_level(logging.WARNING, "RH_HandCtrlWrapper"):
         for i in range(1000):
             path.take_jointvel([math.nan] * N, i * DT)        # one second of NaNs at 1 kHz
-        path.take_jointvel([0.0] * 3, w.WARNING_INTERVAL + 0.5)
+        path.take_jointvel([0.0] * 3, data_path.WARNING_INTERVAL + 0.5)
     messages = [r.getMessage() for r in caplog.records]
     assert len(messages) == 2
     assert "JointVel[0] is not finite" in messages[0]

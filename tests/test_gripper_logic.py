@@ -313,7 +313,7 @@ def test_default_timeout_is_a_full_stroke_times_1_5_plus_1_s():
     assert CFG.effective_timeout() == pytest.approx(0.07 / 0.01 * 1.5 + 1.0)
     faster = GripperConfig(grip_vel=0.02)
     assert faster.effective_timeout() == pytest.approx(0.07 / 0.02 * 1.5 + 1.0)
-    assert GripperConfig(timeout=30.0).effective_timeout() == 30.0
+    assert GripperConfig(motion_timeout=30.0).effective_timeout() == 30.0
 
 
 def test_watchdog_stops_a_motion_without_fresh_widths():
@@ -546,7 +546,7 @@ def test_validated_returns_floats():
     ("tolerance", 0.0), ("tolerance", 0.035),
     ("stall_distance", 0.0), ("stall_distance", 0.0011),
     ("stall_time", 0.0), ("stall_time", math.nan),
-    ("timeout", -1.0), ("timeout", 6.9),
+    ("motion_timeout", -1.0), ("motion_timeout", 6.9),
     ("hold_vel", -0.001), ("hold_vel", 0.011),
     ("width_timeout", 0.0),
     ("max_width_limit", 0.0),

@@ -36,7 +36,7 @@ def configs(draw) -> GripperConfig:
             tolerance=draw(st.floats(0.001, 0.4)) * max_width,
             stall_distance=draw(st.floats(0.01, 0.5)) * grip_vel * stall_time,
             stall_time=stall_time,
-            timeout=draw(st.sampled_from([0.0, 1.1, 3.0])) * stroke,
+            motion_timeout=draw(st.sampled_from([0.0, 1.1, 3.0])) * stroke,
             hold_vel=draw(st.floats(0.0, 1.0)) * grip_vel,
             width_timeout=draw(st.floats(0.005, 0.3)) * stroke,
             max_width_limit=limit,

@@ -8,6 +8,8 @@ from rtctree.rtc import RTC, SDOPackage
 
 import RH_HandCtrlWrapper as w
 import rh_hardware as rh
+import rh_parameters as params
+import rh_unit
 from rtsupport import rtshell, wait_until
 from test_reliability_support import (  # noqa: F401  (fixtures)
     WRAPPER, Component, Injector, Tap, client_orb, module_processes, naming, service, thpos)
@@ -39,20 +41,20 @@ BAD = [  # (parameter, value, why: a regular expression of how the message says 
 
 @pytest.mark.parametrize("name, value, why", BAD)
 def test_each_bad_value_is_refused_naming_it_and_why(name, value, why):
-    with pytest.raises(w.SettingsError) as err:
-        w.parse_value(name, value)
+    with pytest.raises(params.SettingsError) as err:
+        params.parse_value(name, value)
     assert err.value.name == name
     assert str(err.value).startswith("%s: %r refused: " % (name, value))
     assert re.search(why, str(err.value))
 
 
 def test_the_largest_arm_is_accepted_and_bounded_everywhere():
-    assert w.parse_value("jointnum", str(rh.MAX_JOINTNUM)) == rh.MAX_JOINTNUM
+    assert params.parse_value("jointnum", str(rh.MAX_JOINTNUM)) == rh.MAX_JOINTNUM
     assert len(rh.joints_for(rh.MAX_JOINTNUM)) == rh.MAX_JOINTNUM
     with pytest.raises(ValueError, match="jointnum must be <= %d" % rh.MAX_JOINTNUM):
         rh.joints_for(rh.MAX_JOINTNUM + 1)
     with pytest.raises(ValueError, match="jointnum must be <= "):
-        rh.SimulatedUnit(jointnum=10 ** 9)    # would otherwise allocate gigabytes
+        rh_unit.SimulatedUnit(jointnum=10 ** 9)    # would otherwise allocate gigabytes
     spec = dict(zip(w.rh_handctrlwrapper_spec[0::2], w.rh_handctrlwrapper_spec[1::2]))
     assert spec["conf.__constraints__.jointnum"] == "1<=x<=%d" % rh.MAX_JOINTNUM
 

@@ -13,9 +13,10 @@ import pytest
 from omniORB import CORBA
 from rtctree.rtc import RTC, OpenRTM
 
-import RH_HandCtrlWrapper as w
 import gripper_logic as gl
 import rh_hardware as rh
+import rh_parameters as params
+import rh_data_path as data_path
 from rtsupport import wait_until
 from test_reliability_support import (  # noqa: F401  (fixtures)
     N, WRAPPER, Component, Injector, PeerPort, Tap, client_orb, data_properties, encode,
@@ -74,14 +75,14 @@ def test_check_width_takes_the_stroke_with_a_margin(width, ok):
 
 
 def _path(unit="m"):
-    raw = dict(w.DEFAULT_RAW, length_unit=unit, max_width="70" if unit == "mm" else "0.07",
+    raw = dict(params.DEFAULT_RAW, length_unit=unit, max_width="70" if unit == "mm" else "0.07",
                grip_vel="10" if unit == "mm" else "0.01",
                tolerance="0.5" if unit == "mm" else "0.0005",
                stall_distance="0.5" if unit == "mm" else "0.0005")
-    s = w.parse_settings(raw)
+    s = params.parse_settings(raw)
     logic = gl.GripperLogic(s.gripper)
     logic.enable()
-    return w.DataPath(logic, s)
+    return data_path.DataPath(logic, s)
 
 
 @pytest.mark.parametrize("what, make", BAD_SAMPLES, ids=[b[0] for b in BAD_SAMPLES])
