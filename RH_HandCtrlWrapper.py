@@ -29,10 +29,12 @@ import sys
 import time
 
 import gripper_logic as gl
+import rh_hardware as rh
 from rh_data_path import STATUS_FIELDS, DataPath
 from rh_idl import _GlobalIDL__POA
-from rh_parameters import (DEFAULT_RAW, LAYOUT_PARAMS, PARAMETER_NAMES, PARAMETERS,
-                           SettingsError, parse_settings, parse_value, spec_list)
+from rh_parameters import (ACTIVATION_PARAMS, DEFAULT_RAW, LENGTH_UNIT_PARAMS,
+                           PARAMETER_NAMES, PARAMETERS, SettingsError, in_unit,
+                           parse_settings, parse_value, refusal, spec_list)
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RH_HandCtrlWrapper")
@@ -222,16 +224,39 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         return RTC.RTC_OK
 
     def onConfigurationValue(self, name, value_str):
-        """rtmlite's validator hook (OpenRTM never calls it): refuse a value that does not
-        parse or check, so that rtconf reports it at once. Checks between parameters are
-        left to the apply point, where the other new values of the same set are known."""
+        """rtmlite's validator hook: refuse a value that does not parse, or that a bound
+        or conflict names among the configuration it joins (:func:`rh_parameters.refusal`),
+        so that rtconf reports it at once. OpenRTM never calls it; there the same checks
+        refuse the value where it applies (:meth:`_take_configuration`)."""
         if name not in PARAMETER_NAMES:
             return None
-        try:
-            parse_value(name, value_str)
-        except SettingsError as err:
-            return str(err)
-        return None
+        reasons = [refusal(name, value_str, c) for c in self._contexts_of(name)]
+        return reasons[0] if all(reasons) else None
+
+    def _contexts_of(self, name: str) -> list[dict[str, str]]:
+        """The configurations a new value of ``name`` may join: the active set as stored
+        (what applies next; a stored value that does not parse counts as the one in
+        force). While active, with the activation parameters in force, under which a live
+        value applies at once. While inactive, a length or speed is judged in every length
+        unit, since the same set may change the unit: it is refused at once only when it
+        is wrong in all of them, the rest where it applies (at activation). Only reads:
+        the hook may run on an ORB thread."""
+        stored = self.getConfigService().getActiveConfigurationSet()
+        in_force = self._in_force
+        context = {}
+        for other in PARAMETER_NAMES:
+            text = str(stored.getProperty(other, in_force[other]))
+            try:
+                parse_value(other, text)
+            except SettingsError:
+                text = in_force[other]
+            context[other] = text
+        if self._outputs_live and name not in ACTIVATION_PARAMS:
+            context.update((other, in_force[other]) for other in ACTIVATION_PARAMS)
+            return [context]
+        if name not in LENGTH_UNIT_PARAMS:
+            return [context]
+        return [in_unit(context, unit) for unit in rh.LengthUnit]
 
     # helpers --------------------------------------------------------------------------
 
@@ -271,7 +296,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._seen = [holder[0] for holder in self._holders]
         in_force = self._in_force
         candidate = dict(raw)
-        for name in LAYOUT_PARAMS:
+        for name in ACTIVATION_PARAMS:
             if not activation:
                 if raw[name] != in_force[name] and self._pending.get(name) != raw[name]:
                     log.info("%s=%s will apply at the next activation", name, raw[name])

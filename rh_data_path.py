@@ -3,7 +3,9 @@ and GripperStatus out, around the gripper logic.
 
 No CORBA and no clock: the component passes the samples and the times in, and writes the
 buffers this module fills in place (allocated once per layout, so the 1 kHz cycle does
-not allocate). Warnings about bad input are rate-limited.
+not allocate). Warnings about bad input are rate-limited. The gripper velocity sent is
+bounded here as well as by the configuration checks: finite, and at most
+min(grip_vel, speed limit) in magnitude, whatever the gripper logic computed.
 """
 from __future__ import annotations
 
@@ -54,10 +56,24 @@ class DataPath:
     def __init__(self, logic: gl.GripperLogic, settings: Settings):
         self.logic = logic
         self.dropped = {"ThPos": 0, "JointVel": 0}
-        self._warn = {"ThPos": RateLimitedWarning(log), "JointVel": RateLimitedWarning(log)}
+        self.clamped = 0
+        """Gripper velocities the last line of defence had to change (it never should)."""
+        self._warn = {"ThPos": RateLimitedWarning(log), "JointVel": RateLimitedWarning(log),
+                      "JointGripVel": RateLimitedWarning(log)}
         self.settings = settings
         self.layout(settings.jointnum, settings.unit)
         self.reset(0.0)
+
+    @property
+    def settings(self) -> Settings:
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings: Settings) -> None:
+        """The configuration in force; also the bound of the gripper velocity sent:
+        min(grip_vel, speed limit) [m/s]."""
+        self._settings = settings
+        self._velocity_bound = min(settings.gripper.grip_vel, settings.speed_limit)
 
     def layout(self, jointnum: int, unit: rh.LengthUnit) -> None:
         """(Re)allocate the buffers for ``jointnum`` joints; lengths in ``unit`` on the ports."""
@@ -166,7 +182,23 @@ class DataPath:
                     out[i] = 0.0
                 log.warning("JointVel: none for %.3f s (stale RMRC?): joint velocities are "
                             "sent as 0 until new ones arrive", self.settings.jointvel_timeout)
-        out[n] = self.logic.step(width, dt) * self._per_metre
+        velocity = self.logic.step(width, dt)
+        bound = self._velocity_bound
+        if not -bound <= velocity <= bound:           # NaN fails the comparison too
+            velocity = self._clamp(velocity, now)
+        out[n] = velocity * self._per_metre
+
+    def _clamp(self, velocity: float, now: float) -> float:
+        """The last line of defence: whatever the logic computed, JointGripVel carries a
+        finite gripper velocity within min(grip_vel, speed limit); counted and warned."""
+        bound = self._velocity_bound
+        sent = math.copysign(bound, velocity) if math.isfinite(velocity) else 0.0
+        self.clamped += 1
+        self._warn["JointGripVel"](
+            now, "JointGripVel: the gripper logic commanded %r m/s, beyond min(grip_vel, "
+            "speed limit) = %g m/s: %g m/s sent; %d clamped since start",
+            velocity, bound, sent, self.clamped)
+        return sent
 
     def stop_output(self) -> None:
         """All-zero JointGripVel (activation, deactivation, abort, error)."""

@@ -34,6 +34,19 @@ BAD = [  # (parameter, value, why: a regular expression of how the message says 
     ("width_timeout", "0", "must be > 0"),
     ("jointvel_timeout", "nan", "must be finite"),
     ("status_rate", "0", "must be > 0"),
+    ("stall_time", "1e308", r"must be <= 3600 s \(an hour\)"),
+    ("status_rate", "1e308", r"must be <= 1000 Hz"),
+]
+BOUNDS = [  # values that parse but are over a bound in every length unit (the component
+    # under test is inactive: the same set could change length_unit; the bounds that hold in
+    # one unit only are refused at once while active, tests/test_reliability_speed.py)
+    ("grip_vel", "1e308", r"1e\+308 m/s is above the gripper speed limit of 0.05 m/s"),
+    ("grip_vel", "1e3", r"1000 m/s is above the gripper speed limit of 0.05 m/s"),
+    ("hold_vel", "1e3", r"1000 m/s is above the gripper speed limit of 0.05 m/s"),
+    ("max_width", "1e308", r"exceeds the hardware's stroke"),
+    ("tolerance", "1e308", r"beyond the stroke of 0.07 m"),
+    ("stall_distance", "1e308", r"beyond the stroke of 0.07 m"),
+    ("speed_limit", "1e308", r"above the ceiling of 1 m/s"),
 ]
 
 
@@ -74,8 +87,8 @@ def _in_force_unchanged(comp):
     assert comp.state() in (RTC.INACTIVE_STATE, RTC.ACTIVE_STATE)
 
 
-@pytest.mark.parametrize("name, value, why", [b for b in BAD if b[1]],   # rtconf needs a value
-                         ids=["%s=%s" % (b[0], b[1]) for b in BAD if b[1]])
+@pytest.mark.parametrize("name, value, why", [b for b in BAD + BOUNDS if b[1]],  # rtconf needs
+                         ids=["%s=%s" % (b[0], b[1]) for b in BAD + BOUNDS if b[1]])  # a value
 def test_rtconf_set_of_a_bad_value_is_refused_with_the_reason(wrapper, name, value, why):
     wrapper.mark()
     result = rtshell("rtconf", wrapper.path(), "set", name, "--", value, check=False)
@@ -89,7 +102,8 @@ def test_rtconf_set_of_a_bad_value_is_refused_with_the_reason(wrapper, name, val
     _in_force_unchanged(wrapper)
 
 
-@pytest.mark.parametrize("name, value, why", BAD, ids=["%s=%r" % (b[0], b[1]) for b in BAD])
+@pytest.mark.parametrize("name, value, why", BAD + BOUNDS,
+                         ids=["%s=%r" % (b[0], b[1]) for b in BAD + BOUNDS])
 def test_configuration_interface_refuses_a_bad_value(wrapper, name, value, why):
     with pytest.raises(SDOPackage.InvalidParameter) as err:
         wrapper.set_values({name: value}, activate=False)
@@ -156,18 +170,22 @@ def test_refused_values_leave_the_motion_as_it_was(wrapper):
     assert comp.values() == comp.defaults
 
 
-def test_a_conflict_between_values_is_refused_where_it_is_applied(wrapper):
-    """Each value parses, together they do not fit the hardware (max_width beyond the
-    stroke): the set takes the string, the component keeps its value and says why."""
+def test_a_conflict_naming_another_parameter_is_refused_where_it_is_applied(wrapper):
+    """grip_vel 0.002 parses and is within every bound of its own, but with the stall
+    distance in force a free motion would look like a stall: the set takes the string
+    (the conflict names stall_distance, which may change in the same set), the component
+    keeps its value and says why."""
     comp = wrapper
     comp.mark()
-    comp.set_values({"max_width": "0.08"})
+    comp.set_values({"grip_vel": "0.002"})
     assert comp.activate() == RTC.RTC_OK
     try:
-        comp.wait_for(r"ERROR: RH_HandCtrlWrapper: configuration refused, max_width=0.07 stays "
-                      r"in force: (max_width: )+0.08 exceeds the hardware's stroke")
+        # the grip_vel in force is 0.01, or 0.02 when the previous test's reset to the default
+        # was still pending as it deactivated (it is taken at this activation, too)
+        comp.wait_for(r"ERROR: RH_HandCtrlWrapper: configuration refused, grip_vel=0.0[12] "
+                      r"stays in force: stall_distance: .*a free motion would look like a stall")
     finally:
-        comp.set_values({"max_width": comp.defaults["max_width"]})
+        comp.set_values({"grip_vel": comp.defaults["grip_vel"]})
         assert comp.deactivate() == RTC.RTC_OK
 
 
