@@ -3,7 +3,7 @@
 What the unit IS: its joints and their limits, its links, the gripper's stroke and speed
 limit, the bounds of plausible port data, :class:`LengthUnit`; and the port layouts
 (split/join/check functions, :class:`PortDataError`). Nothing here knows CORBA, the
-gripper state machine or a hardware backend (those are :mod:`rh_unit`).
+gripper state machine or a hardware backend (:mod:`rh_unit`).
 
 Internally every length is in metres and every angle in radians; :class:`LengthUnit`
 converts at the port boundary, because the spec says the port lengths "will be changed
