@@ -9,8 +9,7 @@ import pytest
 from rtctree.rtc import RTC
 
 from rtsupport import rtshell, wait_until
-from test_reliability_support import (  # noqa: F401  (fixtures)
-    N, UNIT, WRAPPER, Component, Tap, client_orb, link, module_processes, naming, service)
+from corba_peer import N, UNIT, WRAPPER, Component, Tap, link, service
 
 GRIP_VEL, HOLD_VEL, OBJECT = 0.01, 0.005, 0.03
 REFUSED = [  # (parameter, value, how the refusal says why)
@@ -72,7 +71,7 @@ def test_absurd_speeds_are_refused_and_a_close_never_exceeds_grip_vel(system):
         assert svc.gripper_close() == 0
         wait_until(lambda: svc.get_mode() == 0, 150.0, interval=0.01, what="the close ending")
         assert svc.get_cond() == 0, wrapper.since_mark()[-2000:]   # CLOSED: the object grasped
-        tap.samples.wait(lambda rows: sum(1 for _, v in rows if v[N] == -HOLD_VEL) >= 100,
+        tap.samples.wait_rows(lambda rows: sum(1 for _, v in rows if v[N] == -HOLD_VEL) >= 100,
                          30.0, what="the hold squeeze on the wire")
         assert svc.gripper_stop() == 0
     finally:
