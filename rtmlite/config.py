@@ -22,10 +22,14 @@ Deliberate differences from OpenRTM (everything else follows ``ConfigAdmin.py`` 
 * A list is updated in place (``var[0][:] = items``) only after every item converted,
   so a partly bad list never leaves half-converted items behind.
 
-Kept from OpenRTM although surprising: any set edit marks the configuration "not active"
-until ``activate_configuration_set`` (``get_active_configuration_set`` raises NotAvailable
-meanwhile, so ``rtconf -s other X set p v`` leaves no active set shown); an empty value
-never converts; a bound parameter missing from the active set keeps its value.
+* ``get_active_configuration_set`` always answers the active set, also while an edited set
+  awaits ``activate_configuration_set``. OpenRTM raises NotAvailable in that window, and
+  RTSystemEditor drops a component from its diagram when its once-a-second poll meets
+  any exception (its Apply edits every set, then activates, so a poll can land there).
+
+Kept from OpenRTM although surprising: any set edit leaves the edited values unapplied
+until ``activate_configuration_set``; an empty value never converts; a bound parameter
+missing from the active set keeps its value.
 """
 import copy
 import logging
@@ -402,9 +406,8 @@ class Configuration(SDOPackage__POA.Configuration):
             return _to_configuration_set(self._admin.getConfigurationSet(config_id))
 
     def get_active_configuration_set(self):
+        """The active set, edited or not (never NotAvailable: see the module docstring)."""
         with self._admin.lock:
-            if not self._admin.isActive():
-                raise SDOPackage.NotAvailable("NotAvailable: Configuration.get_active_configuration_set()")
             return _to_configuration_set(self._admin.getActiveConfigurationSet())
 
     def set_configuration_set_values(self, configuration_set):

@@ -428,12 +428,16 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
 
     # ---- CORBA: RTObject -------------------------------------------------------------------
     def get_component_profile(self):
+        """Under the configuration lock: the properties hold the sets (``conf.*``), which an
+        Apply may be editing from another ORB thread while a tool polls the profile."""
         props = self._properties
+        with self._configsets.lock:
+            items = props.items()
         return RTC.ComponentProfile(
             props.getProperty("instance_name"), props.getProperty("type_name"),
             props.getProperty("description"), props.getProperty("version"), props.getProperty("vendor"),
             props.getProperty("category"), [port.getPortProfile() for port in self._ports], None,
-            _nvlist(props.items()))
+            _nvlist(items))
 
     def get_ports(self):
         return [port.getPortRef() for port in self._ports]

@@ -662,8 +662,8 @@ def test_set_values_merge_and_apply_at_the_update_points(make):
     ec = ec_of(ref)
     assert cfg.set_configuration_set_values(conf_set("default", gain="3.25")) is True
     assert set_dict(cfg.get_configuration_set("default"))["count"] == "7"      # merged
-    with pytest.raises(SDOPackage.NotAvailable):
-        cfg.get_active_configuration_set()                    # edited, not activated
+    # edited, not activated: still answered (RTSystemEditor's poll must never fail)
+    assert set_dict(cfg.get_active_configuration_set())["gain"] == "3.25"
     assert cfg.activate_configuration_set("default") is True
     assert comp.gain == [2.5]              # INACTIVE: nothing applies it yet ...
     assert ec.activate_component(ref) == RTC.RTC_OK
