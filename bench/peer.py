@@ -22,7 +22,7 @@ from array import array
 
 import numpy as np
 
-from rtmlite.runtime import NAME as RUNTIME, OpenRTM_aist, RTC
+from rtmlite.runtime import OpenRTM_aist, RTC
 
 DIGITS = 3           # joints that carry the sequence number
 BASE = 1000          # values per joint: digit / BASE
@@ -75,50 +75,23 @@ class Recording:
                 for name in ("seq", "mono", "wall", "stamp")}
 
 
-if RUNTIME == "openrtm":
-    class _OnReceived(OpenRTM_aist.ConnectorDataListenerT):
-        """OpenRTM's data listener: called in the ORB thread that received the sample."""
+class _OnReceived(OpenRTM_aist.ConnectorDataListenerT):
+    """OpenRTM's data listener: called in the ORB thread that received the sample."""
 
-        def __init__(self, recording):
-            self._recording = recording
+    def __init__(self, recording):
+        self._recording = recording
 
-        def __call__(self, info, data):
-            self._recording.add(data)
-            return OpenRTM_aist.ConnectorListenerStatus.NO_CHANGE, data
+    def __call__(self, info, data):
+        self._recording.add(data)
+        return OpenRTM_aist.ConnectorListenerStatus.NO_CHANGE, data
 
-    def recording_inport(name, value, recording):
-        """An InPort that hands every sample to recording.add as it arrives."""
-        port = OpenRTM_aist.InPort(name, value)
-        port.addConnectorDataListener(OpenRTM_aist.ConnectorDataListenerType.ON_RECEIVED,
-                                      _OnReceived(recording))
-        return port
-else:
-    from rtctree.rtc import OpenRTM
-    from rtmlite.dataports import InPort as _InPort
 
-    class _RecordingInPort(_InPort):
-        """rtmlite has no ConnectorDataListener (yet): wrap each push connector's ``put``
-        servant method, which decodes the sample into the connector's buffer."""
-
-        def __init__(self, name, value, recording):
-            _InPort.__init__(self, name, value)
-            self._recording = recording
-
-        def _publish(self, cp, view, flow, little):
-            ret = _InPort._publish(self, cp, view, flow, little)
-            conn = self._connectors.get(cp.connector_id)
-            if conn is not None:
-                put, buffer, add = conn.put, conn._buffer, self._recording.add
-
-                def recording_put(data):
-                    status = put(data)
-                    if status == OpenRTM.PORT_OK:
-                        add(buffer[-1])
-                    return status
-                conn.put = recording_put
-            return ret
-
-    recording_inport = _RecordingInPort
+def recording_inport(name, value, recording):
+    """An InPort that hands every sample to recording.add as it arrives (ON_RECEIVED)."""
+    port = OpenRTM_aist.InPort(name, value)
+    port.addConnectorDataListener(OpenRTM_aist.ConnectorDataListenerType.ON_RECEIVED,
+                                  _OnReceived(recording))
+    return port
 
 
 class BenchPeer(OpenRTM_aist.DataFlowComponentBase):

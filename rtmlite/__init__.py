@@ -15,6 +15,12 @@ _EXPORTS = {
     "OutPort": "rtmlite.dataports",
     "CorbaPort": "rtmlite.corbaport",
     "CorbaConsumer": "rtmlite.corbaport",
+    "ConnectorDataListener": "rtmlite.listeners",
+    "ConnectorDataListenerT": "rtmlite.listeners",
+    "ConnectorListener": "rtmlite.listeners",
+    "ConnectorListenerStatus": "rtmlite.listeners",
+    "ConnectorDataListenerType": "rtmlite.listeners",
+    "ConnectorListenerType": "rtmlite.listeners",
 }
 
 __all__ = sorted(list(_EXPORTS) + ["setTimestamp", "Delete"])

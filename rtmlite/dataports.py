@@ -24,6 +24,8 @@ from omniORB import CORBA
 
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 from rtmlite import cdr, nvutil, orb
+from rtmlite.listeners import ConnectorDataListenerType as DataEvent, ConnectorInfo, \
+    ConnectorListenerType as Event, ListenerTable
 from rtmlite.portbase import PortBase, RateLimitedLog, set_call_timeout
 
 _log = logging.getLogger(__name__)
@@ -125,21 +127,37 @@ class _DataPort(PortBase):
             self.addProperty(key, text)
         self._connectors = {}   # connector_id -> connector, from publish/subscribe to unsubscribe
         self._active = ()       # live connectors, the per-cycle path's snapshot
+        self._listeners = ListenerTable(self, self._tc)
 
     def name(self):
         """The bare port name (OpenRTM's InPort.name())."""
         return self._name
 
+    # ---- OpenRTM's listener API (listeners.py) -------------------------------------
+    def addConnectorDataListener(self, listener_type, listener):
+        self._listeners.add(self._listeners.data, listener_type, listener)
+
+    def removeConnectorDataListener(self, listener_type, listener):
+        self._listeners.remove(self._listeners.data, listener_type, listener)
+
+    def addConnectorListener(self, listener_type, listener):
+        self._listeners.add(self._listeners.plain, listener_type, listener)
+
+    def removeConnectorListener(self, listener_type, listener):
+        self._listeners.remove(self._listeners.plain, listener_type, listener)
+
     # ---- connector bookkeeping ---------------------------------------------------
     def _snapshot_changed(self, active):
         """Subclasses derive per-cycle data from the new snapshot (called under the lock)."""
 
-    def _go_live(self, conn):
+    def _go_live(self, conn, cp):
+        conn.info = ConnectorInfo.from_profile(cp, orb.orb())
         with self._lock:
             self._connectors[conn.id] = conn
             if conn not in self._active:
                 self._active = self._active + (conn,)
                 self._snapshot_changed(self._active)
+        self._listeners.notify(Event.ON_CONNECT, conn.info)
 
     def _take_offline(self, conn):
         """Remove conn from the snapshot; False when it was not (or no longer) in it."""
@@ -215,6 +233,7 @@ class _DataPort(PortBase):
             conn = self._connectors.pop(cp.connector_id, None)
         if conn is not None:
             self._take_offline(conn)
+            self._listeners.notify(Event.ON_DISCONNECT, conn.info)
             conn.close()
 
     def _release(self):
@@ -245,11 +264,13 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
     the buffer, and leaves no unmarshalling in the component's thread.
     """
 
-    def __init__(self, port, connector_id, little, length, overwrite):
-        self.id = connector_id
+    def __init__(self, port, cp, little, length, overwrite):
+        self.id = cp.connector_id
+        self.info = ConnectorInfo.from_profile(cp, orb.orb())   # completed when it goes live
         self._port = port
+        self._events = port._listeners
         self._tc = port._tc
-        self._little = little
+        self.little = self._little = little
         self._buffer = collections.deque(maxlen=length)
         self._overwrite = overwrite
         self._full_lock = threading.Lock()
@@ -262,18 +283,33 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
             except Exception as err:
                 self._port._reject("undecodable %d-byte payload on connector %s: %s",
                                    len(data), self.id, err)
+                self._event(DataEvent.ON_RECEIVER_ERROR, None, data)
                 return OpenRTM.PORT_ERROR
+            self._event(DataEvent.ON_RECEIVED, value, data)
+            buffer = self._buffer
             if self._overwrite:
-                self._buffer.append(value)
+                if len(buffer) >= buffer.maxlen:
+                    self._event(DataEvent.ON_BUFFER_OVERWRITE, value, data)
+                buffer.append(value)
+                self._event(DataEvent.ON_BUFFER_WRITE, value, data)
                 return OpenRTM.PORT_OK
             with self._full_lock:
-                if len(self._buffer) >= self._buffer.maxlen:
-                    return OpenRTM.BUFFER_FULL
-                self._buffer.append(value)
+                full = len(buffer) >= buffer.maxlen
+                if not full:
+                    buffer.append(value)
+            if full:
+                self._event(DataEvent.ON_BUFFER_FULL, value, data)
+                self._event(DataEvent.ON_RECEIVER_FULL, value, data)
+                return OpenRTM.BUFFER_FULL
+            self._event(DataEvent.ON_BUFFER_WRITE, value, data)
             return OpenRTM.PORT_OK
         except Exception:
             _log.exception("port %s: put on connector %s failed", self._port.getName(), self.id)
             return OpenRTM.UNKNOWN_ERROR
+
+    def _event(self, kind, value, data):
+        if self._events.data[kind]:
+            self._events.notify_data(kind, self.info, self._little, value, data)
 
     def readable(self):
         return len(self._buffer)
@@ -291,6 +327,8 @@ class _PullInConnector:
 
     def __init__(self, port, connector_id, ref, little, timeout):
         self.id = connector_id
+        self.info = None        # set when it goes live
+        self.little = little
         self._port = port
         self._tc = port._tc
         self._little = little
@@ -372,11 +410,18 @@ class InPort(_DataPort):
         return not active or active[0].readable() == 0
 
     def read(self):
+        """ON_BUFFER_READ for a sample taken, ON_BUFFER_EMPTY when there was none."""
         active = self._active
         if active:
-            sample = active[0].take()
+            conn = active[0]
+            sample = conn.take()
+            listeners = self._listeners
             if sample is not None:
                 self._value.__dict__.update(sample.__dict__)
+                if listeners.data[DataEvent.ON_BUFFER_READ]:
+                    listeners.notify_data(DataEvent.ON_BUFFER_READ, conn.info, conn.little, sample)
+            elif listeners.plain[Event.ON_BUFFER_EMPTY]:
+                listeners.notify(Event.ON_BUFFER_EMPTY, conn.info)
         return self._value
 
     def _publish(self, cp, view, flow, little):
@@ -386,7 +431,7 @@ class InPort(_DataPort):
         policy = view.get("buffer.write.full_policy", "overwrite").strip().lower() or "overwrite"
         if policy not in ("overwrite", "do_nothing", "block"):
             raise ValueError("buffer.write.full_policy %r not supported" % policy)
-        conn = _PushInConnector(self, cp.connector_id, little, length, policy == "overwrite")
+        conn = _PushInConnector(self, cp, little, length, policy == "overwrite")
         with self._lock:
             self._connectors[conn.id] = conn
         _publish_ref(cp.properties, "inport", conn.ref, OpenRTM._tc_InPortCdr)
@@ -402,11 +447,14 @@ class InPort(_DataPort):
             timeout = _positive(view, CALL_TIMEOUT_KEY, SYNC_CALL_TIMEOUT)
             ref = _peer_ref(cp.properties, "outport", OpenRTM.OutPortCdr)
             conn = _PullInConnector(self, cp.connector_id, ref, little, timeout)
-        self._go_live(conn)
+        self._go_live(conn, cp)
         return RTC.RTC_OK
 
 
 # ---- OutPort ------------------------------------------------------------------------------
+
+_OUTCOME = {OpenRTM.BUFFER_FULL: DataEvent.ON_RECEIVER_FULL, OpenRTM.BUFFER_TIMEOUT: DataEvent.ON_RECEIVER_TIMEOUT}
+
 
 class _PushOutConnector:
     """Sends to one peer InPortCdr.
@@ -418,8 +466,10 @@ class _PushOutConnector:
 
     def __init__(self, port, connector_id, ref, little, mode, timeout, rate):
         self.id = connector_id
+        self.info = None        # set when it goes live
         self.little = little
         self._port = port
+        self._events = port._listeners
         self._ref = ref
         self._accepted = True   # the last put was answered PORT_OK
         self._lost = False
@@ -440,25 +490,38 @@ class _PushOutConnector:
         if self._thread is not None:
             self._thread.start()
 
+    def _event(self, kind, data):
+        if self._events.data[kind]:
+            self._events.notify_data(kind, self.info, self.little, None, data)
+
     def _put(self, data):
+        """ON_SEND, the call, then ON_RECEIVED / ON_RECEIVER_FULL / _TIMEOUT / _ERROR as
+        OpenRTM's publishers (a lost peer counts as a timeout, as there)."""
+        self._event(DataEvent.ON_SEND, data)
         try:
             status = _call(self._ref.put, data)
         except Exception as err:
             self._lost = True
             self._accepted = False
+            self._event(DataEvent.ON_RECEIVER_TIMEOUT, data)
             self._port._connection_lost(self, err)
             return False
         self._accepted = status == OpenRTM.PORT_OK
         if not self._accepted:
+            self._event(_OUTCOME.get(status, DataEvent.ON_RECEIVER_ERROR), data)
             self._port._refused(self, status)
+        else:
+            self._event(DataEvent.ON_RECEIVED, data)
         return self._accepted
 
     def _hand_over(self, data):
         self._slot.append(data)
+        self._event(DataEvent.ON_BUFFER_WRITE, data)
         return self._accepted
 
     def _hand_over_and_wake(self, data):
         self._slot.append(data)
+        self._event(DataEvent.ON_BUFFER_WRITE, data)
         wake = self._wake
         if not wake.is_set():
             wake.set()
@@ -469,6 +532,7 @@ class _PushOutConnector:
             data = self._slot.popleft()
         except IndexError:
             return
+        self._event(DataEvent.ON_BUFFER_READ, data)
         self._put(data)
 
     def _run(self):
@@ -507,6 +571,7 @@ class _PullOutConnector(OpenRTM__POA.OutPortCdr):
 
     def __init__(self, port, connector_id, little):
         self.id = connector_id
+        self.info = None        # set when it goes live
         self.little = little
         self._port = port
         self._latest = None
@@ -607,6 +672,6 @@ class OutPort(_DataPort):
                                                                             DEFAULT_PUSH_RATE)
             ref = _peer_ref(cp.properties, "inport", OpenRTM.InPortCdr)
             conn = _PushOutConnector(self, cp.connector_id, ref, little, mode, timeout, rate)
-        self._go_live(conn)
+        self._go_live(conn, cp)
         conn.start()
         return RTC.RTC_OK

@@ -737,3 +737,71 @@ def test_finalize_deactivates_the_port_and_its_providers(ports):
 
 if __name__ == "__main__" and sys.argv[1:2] == ["peer"]:
     _peer_main(sys.argv[2])
+
+
+# ---- OpenRTM's listener API (listeners.py) ------------------------------------------------
+
+@pytest.mark.parametrize("subscription", ["flush", "new"])
+def test_connector_listeners_are_called_at_openrtms_points(ports, subscription):
+    from rtmlite import listeners as L
+    from rtmlite.cdr import unmarshal
+    D, E = L.ConnectorDataListenerType, L.ConnectorListenerType
+    seen = []
+    lock = threading.Lock()
+
+    class Value(L.ConnectorDataListenerT):
+        def __init__(self, where):
+            self.where = where
+
+        def __call__(self, info, data):
+            with lock:
+                seen.append((self.where, info.id, list(data.data)))
+            return L.ConnectorListenerStatus.NO_CHANGE, data
+
+    class Raw(L.ConnectorDataListener):
+        def __call__(self, info, cdrdata):
+            with lock:
+                seen.append(("raw-send", info.id, bytes(cdrdata)))
+            return L.ConnectorListenerStatus.NO_CHANGE, cdrdata
+
+    class Plain(L.ConnectorListener):
+        def __init__(self, where):
+            self.where = where
+
+        def __call__(self, info):
+            with lock:
+                seen.append((self.where, info.id, info.properties.getProperty("subscription_type")))
+
+    class Broken(L.ConnectorDataListenerT):
+        def __call__(self, info, data):
+            raise RuntimeError("listener bug")
+
+    inport, outport = ports(ports.InPort, "in", "A0"), ports(ports.OutPort, "out", "B0")
+    inport.addConnectorDataListener(D.ON_RECEIVED, Broken())        # logged, others still run
+    inport.addConnectorDataListener(D.ON_RECEIVED, Value("received"))
+    inport.addConnectorDataListener(D.ON_BUFFER_WRITE, Value("buffered"))
+    inport.addConnectorDataListener(D.ON_BUFFER_READ, Value("read"))
+    inport.addConnectorListener(E.ON_BUFFER_EMPTY, Plain("empty"))
+    inport.addConnectorListener(E.ON_CONNECT, Plain("in-connect"))
+    inport.addConnectorListener(E.ON_DISCONNECT, Plain("in-disconnect"))
+    outport.addConnectorDataListener(D.ON_SEND, Raw())
+    outport.addConnectorDataListener(D.ON_RECEIVED, Value("delivered"))
+    code, cp = connect(outport, [outport, inport], dict(PUSH, **{"dataport.subscription_type": subscription}))
+    assert code == RTC.RTC_OK
+    cid = cp.connector_id
+    assert ("in-connect", cid, subscription) in seen
+    assert outport.write(tds(1, 2, [0.5])) is True
+    wait_new(inport)
+    inport.read()
+    inport.read()
+    rtsupport.wait_until(lambda: any(s[0] == "delivered" for s in seen), 5.0, what="ON_RECEIVED on the OutPort")
+    in_order = [("received", cid, [0.5]), ("buffered", cid, [0.5]), ("read", cid, [0.5]),
+                ("empty", cid, subscription)]
+    assert [s for s in seen if s in in_order] == in_order
+    assert ("delivered", cid, [0.5]) in seen
+    (raw,) = [s for s in seen if s[0] == "raw-send"]
+    assert raw[1] == cid and unmarshal(outport._tc, raw[2], True).data == [0.5]
+    inport.removeConnectorDataListener(D.ON_RECEIVED, inport._listeners.data[D.ON_RECEIVED][1])
+    before = len(seen)
+    assert inport.getPortRef().disconnect(cid) == RTC.RTC_OK
+    assert seen[before:] == [("in-disconnect", cid, subscription)]
