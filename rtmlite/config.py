@@ -39,6 +39,7 @@ from omniORB import CORBA, any as corba_any
 from rtctree.rtc import SDOPackage, SDOPackage__POA
 
 from rtmlite import orb
+from rtmlite.observer import CONFIGURATION
 from rtmlite.properties import Properties
 
 _log = logging.getLogger(__name__)
@@ -153,9 +154,10 @@ class ConfigAdmin:
     flags, so the per-tick call costs no lock.
     """
 
-    def __init__(self, configsets, validator=None):
+    def __init__(self, configsets, validator=None, observers=None):
         self._configsets = configsets
         self._validator = validator
+        self._observers = observers     # ObserverHub: CONFIGURATION events
         self._active_id = "default"
         self._active = True
         self._changed = False
@@ -216,6 +218,16 @@ class ConfigAdmin:
                 if conf is not None and node.hasKey(name) and \
                         conf.update(node.getProperty(name), self._validator):
                     self._changed_params.append(name)
+            if config_param is None:
+                self._tell("UPDATE_CONFIG_SET: " + config_set)
+            for name in self._changed_params:
+                self._tell("UPDATE_CONFIG_PARAM: %s.%s" % (config_set, name))
+
+    def _tell(self, hint):
+        """A CONFIGURATION event for the observers, with OpenRTM's hint text."""
+        hub = self._observers
+        if hub is not None and hub.observers:
+            hub.post(CONFIGURATION, hint)
 
     def isExist(self, param_name):
         return param_name in self._params
@@ -280,6 +292,7 @@ class ConfigAdmin:
                 self._new_sets.append(set_id)
             self._changed = True
             self._active = False
+        self._tell(("ADD_CONFIG_SET: " if add else "SET_CONFIG_SET: ") + set_id)
         return True
 
     def _check(self, set_id, values):
@@ -306,6 +319,7 @@ class ConfigAdmin:
             self._new_sets.remove(config_id)
             self._changed = True
             self._active = False
+        self._tell("REMOVE_CONFIG_SET: " + config_id)
         return True
 
     def activateConfigurationSet(self, config_id):
@@ -316,6 +330,7 @@ class ConfigAdmin:
             self._active_id = config_id
             self._active = True
             self._changed = True
+        self._tell("ACTIVATE_CONFIG_SET: " + config_id)
         return True
 
 
@@ -336,8 +351,9 @@ def _to_configuration_set(node):
 class Configuration(SDOPackage__POA.Configuration):
     """The SDO Configuration object of one component (a CORBA object of its own, §7)."""
 
-    def __init__(self, admin):
+    def __init__(self, admin, observers):
         self._admin = admin
+        self._observers = observers     # ObserverHub: the SDO service consumers served
         self._objref = None
         self._device_profile = SDOPackage.DeviceProfile("", "", "", "", [])
         self.organizations = []
@@ -353,13 +369,16 @@ class Configuration(SDOPackage__POA.Configuration):
         return True
 
     def add_service_profile(self, sProfile):
-        """No SDO service consumers (ComponentObserver …) in rtmlite: false, as OpenRTM does for
-        an interface type it has no factory for."""
-        _log.info("add_service_profile(%r): SDO service consumers are not supported", sProfile.id)
+        """A ComponentObserver (observer.py) is attached; anything else (RTSystemEditor's empty
+        probe profile included) answers false, as OpenRTM does for a type it has no factory for."""
+        if self._observers.add(sProfile):
+            return True
+        _log.info("add_service_profile(%r, %r): not a ComponentObserver profile; refused",
+                  sProfile.id, sProfile.interface_type)
         return False
 
     def remove_service_profile(self, id_):
-        return False
+        return self._observers.remove(id_)
 
     def add_organization(self, organization_object):
         self.organizations.append(organization_object)

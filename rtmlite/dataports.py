@@ -41,6 +41,8 @@ SYNC_CALL_TIMEOUT = 0.1          # s: calls made in the component's thread (flus
 ASYNC_CALL_TIMEOUT = 1.0         # s: calls made by a publisher thread (new, periodic)
 DEFAULT_PUSH_RATE = 1000.0       # Hz, OpenRTM-Python's PublisherPeriodic default
 CALL_TIMEOUT_KEY = "corba_cdr.call_timeout"   # dataport.corba_cdr.call_timeout, seconds
+# port.data_type_form: how dataport.data_type is advertised (see _DataPort.init)
+DATA_TYPE_FORMS = ("repository_id", "openrtm1")
 # Exceptions meaning the peer is unreachable or gone (a call timeout is a TRANSIENT).
 PEER_GONE = (CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST, CORBA.COMM_FAILURE, CORBA.INV_OBJREF)
 
@@ -132,6 +134,25 @@ class _DataPort(PortBase):
     def name(self):
         """The bare port name (OpenRTM's InPort.name())."""
         return self._name
+
+    def init(self, prop):
+        """Port configuration (PortBase.init), plus ``data_type_form`` (the component's
+        ``port.data_type_form``): ``repository_id`` (default) advertises
+        ``IDL:RTC/TimedDoubleSeq:1.0`` as OpenRTM 1.1+ does; ``openrtm1`` makes the port pair
+        with OpenRTM 1.0 ports under rtshell's rtcon, which copies the source's
+        ``dataport.data_type`` and needs it in the destination's comma list: an OutPort
+        advertises the type name 1.0 uses (``TimedDoubleSeq``), an InPort both forms."""
+        PortBase.init(self, prop)
+        form = self._config.pop("data_type_form", "").strip() or DATA_TYPE_FORMS[0]
+        if form not in DATA_TYPE_FORMS:
+            _log.error("port %s: port.data_type_form %r is not one of %s; using %s", self._profile_name,
+                       form, ", ".join(DATA_TYPE_FORMS), DATA_TYPE_FORMS[0])
+            form = DATA_TYPE_FORMS[0]
+        advertised = self._data_type
+        if form == "openrtm1":
+            advertised = cdr.type_name(self._value) if self._side == "outport" else ",".join(
+                reversed(self._type_names))
+        self.addProperty("dataport.data_type", advertised)
 
     # ---- OpenRTM's listener API (listeners.py) -------------------------------------
     def addConnectorDataListener(self, listener_type, listener):

@@ -93,6 +93,7 @@ class PortBase(RTC__POA.PortService):
         self._profiles = {}     # connector_id -> ConnectorProfile, in connection order
         self._ref = None
         self._probe = None      # the thread checking for dead peers, while one runs
+        self.observers = None   # the owner's ObserverHub (observer.py), set by addPort
 
     # ---- Python API used by the component base -------------------------------
     def getName(self):
@@ -183,6 +184,12 @@ class PortBase(RTC__POA.PortService):
             if self._is_own(port):
                 return index
         return -1
+
+    def _tell_observers(self, what):
+        """PORT_PROFILE ``CONNECT:<port>`` / ``DISCONNECT:<port>`` for the owner's observers."""
+        hub = self.observers
+        if hub is not None and hub.observers:
+            hub.post(RTC.PORT_PROFILE, "%s:%s" % (what, self._profile_name))
 
     def _guarded(self, step, cp):
         """Run one hook; an exception becomes RTC_ERROR so the profile is still stored for cleanup."""
@@ -347,6 +354,7 @@ class PortBase(RTC__POA.PortService):
         for code in codes:
             if code != RTC.RTC_OK:
                 return code, cp
+        self._tell_observers("CONNECT")
         return RTC.RTC_OK, cp
 
     def _connect_next(self, cp):
@@ -395,6 +403,7 @@ class PortBase(RTC__POA.PortService):
         self._guarded(self._unsubscribe_interfaces, prof)
         with self._lock:
             self._profiles.pop(connector_id, None)
+        self._tell_observers("DISCONNECT")
         return code
 
     def _disconnect_next(self, prof):

@@ -19,7 +19,7 @@ Differences from OpenRTM-aist-Python 2.1.0, on purpose (see also config.py and e
 * ``addInPort``/``addOutPort`` give the port ``port.<kind>.dataport.*`` overlaid by the
   port's own ``port.<kind>.<name>.*`` (PY overlays the general keys over the specific ones).
 * a port name clash is refused before the port is touched (PY sets the owner first).
-* no SDO services: ``add_service_profile`` (ComponentObserver) answers false,
+* the only SDO service consumer is the ComponentObserver (observer.py);
   ``get_service_profile``/``get_sdo_service``/``get_status`` raise InvalidParameter,
   ``get_monitoring`` raises InterfaceNotImplemented.
 """
@@ -35,6 +35,7 @@ from rtctree.rtc import RTC, OpenRTM__POA, SDOPackage
 from rtmlite import orb
 from rtmlite.config import ConfigAdmin, Configuration
 from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, Throttle, check_scheduling
+from rtmlite.observer import EC_STATUS, PORT_PROFILE, RTC_STATUS, ObserverHub
 from rtmlite.properties import Properties
 
 _log = logging.getLogger(__name__)
@@ -74,10 +75,12 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
     def __init__(self, manager=None):
         self._manager = manager
         self._properties = Properties(defaults_str=_DEFAULTS)
-        self._configsets = ConfigAdmin(self._properties.getNode("conf"), self.onConfigurationValue)
-        self._sdo_config = Configuration(self._configsets)
-        self.setInstanceName(str(uuid.uuid4()))
         self._ports = []
+        self._observers = ObserverHub(lambda: list(self._ports))
+        self._configsets = ConfigAdmin(self._properties.getNode("conf"), self.onConfigurationValue,
+                                       self._observers)
+        self._sdo_config = Configuration(self._configsets, self._observers)
+        self.setInstanceName(str(uuid.uuid4()))
         self._port_names = {}
         self._owned = []          # PeriodicExecutionContext servants; handle = index
         self._other = []          # participating ECs (objrefs or None); handle = 1000 + index
@@ -171,6 +174,13 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
             return self._raised(name)
         return ret if ret is OK else self._returned(name, ret)
 
+    def _tell(self, kind, what, ec_id, ret=OK):
+        """An observer event ``<what>:<ec_id>`` after a successful callback (none observing:
+        one empty-tuple test)."""
+        if ret is OK and self._observers.observers:
+            self._observers.post(kind, "%s:%s" % (what, ec_id))
+        return ret
+
     # ---- CORBA: ComponentAction / DataFlowComponentAction --------------------------------
     def on_initialize(self):
         """onInitialize, then the initial configuration set (configuration.active_config or
@@ -186,13 +196,13 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
         return ret
 
     def on_finalize(self):
-        return self._invoke("onFinalize")
+        return self._tell(RTC_STATUS, "FINALIZE", 0, self._invoke("onFinalize"))
 
     def on_startup(self, ec_id):
-        return self._invoke("onStartup", ec_id)
+        return self._tell(EC_STATUS, "STARTUP", ec_id, self._invoke("onStartup", ec_id))
 
     def on_shutdown(self, ec_id):
-        return self._invoke("onShutdown", ec_id)
+        return self._tell(EC_STATUS, "SHUTDOWN", ec_id, self._invoke("onShutdown", ec_id))
 
     def on_activated(self, ec_id):
         """Pending configuration first, then onActivated, then the ports' interfaces."""
@@ -203,7 +213,7 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 port.activateInterfaces()
         except Exception:
             return self._raised("onActivated")
-        return ret if ret is OK else self._returned("onActivated", ret)
+        return self._tell(RTC_STATUS, "ACTIVE", ec_id, ret) if ret is OK else self._returned("onActivated", ret)
 
     def on_deactivated(self, ec_id):
         """Ports' interfaces first, then onDeactivated."""
@@ -212,10 +222,10 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 port.deactivateInterfaces()
         except Exception:
             self._raised("deactivateInterfaces")
-        return self._invoke("onDeactivated", ec_id)
+        return self._tell(RTC_STATUS, "INACTIVE", ec_id, self._invoke("onDeactivated", ec_id))
 
     def on_aborting(self, ec_id):
-        return self._invoke("onAborting", ec_id)
+        return self._tell(RTC_STATUS, "ERROR", ec_id, self._invoke("onAborting", ec_id))
 
     def on_error(self, ec_id):
         """onError, then pending configuration."""
@@ -224,7 +234,7 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
         return ret
 
     def on_reset(self, ec_id):
-        return self._invoke("onReset", ec_id)
+        return self._tell(RTC_STATUS, "INACTIVE", ec_id, self._invoke("onReset", ec_id))
 
     def on_execute(self, ec_id):
         try:
@@ -243,7 +253,7 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
         return ret if ret is OK else self._returned("onStateUpdate", ret)
 
     def on_rate_changed(self, ec_id):
-        return self._invoke("onRateChanged", ec_id)
+        return self._tell(EC_STATUS, "RATE_CHANGED", ec_id, self._invoke("onRateChanged", ec_id))
 
     # ---- CORBA: LightweightRTObject -------------------------------------------------------
     def initialize(self):
@@ -362,6 +372,7 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 ec.finalize()
             except Exception:
                 _log.exception("%s: finalising its execution context failed", self.getInstanceName())
+        self._observers.remove_all()
         for servant in (self._sdo_config, self):
             try:
                 orb.deactivate(servant)
@@ -411,12 +422,14 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
         if CORBA.is_nil(ecs):
             return -1
         with self._lock:
-            for i, ec in enumerate(self._other):
-                if ec is None:
-                    self._other[i] = ecs
-                    return ECOTHER_OFFSET + i
-            self._other.append(ecs)
-            return ECOTHER_OFFSET + len(self._other) - 1
+            free = [i for i, ec in enumerate(self._other) if ec is None]
+            if free:
+                self._other[free[0]] = ecs
+            else:
+                self._other.append(ecs)
+            handle = ECOTHER_OFFSET + (free[0] if free else len(self._other) - 1)
+        self._tell(EC_STATUS, "ATTACHED", handle)
+        return handle
 
     def detach_context(self, ec_id):
         index = ec_id - ECOTHER_OFFSET
@@ -424,7 +437,7 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
             if not 0 <= index < len(self._other) or self._other[index] is None:
                 return RTC.BAD_PARAMETER
             self._other[index] = None
-        return OK
+        return self._tell(EC_STATUS, "DETACHED", ec_id)
 
     # ---- CORBA: RTObject -------------------------------------------------------------------
     def get_component_profile(self):
@@ -531,8 +544,10 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                            self.getInstanceName(), name)
                 return False
             port.setOwner(self.getObjRef(), self.getInstanceName())
+            port.observers = self._observers
             self._port_names[name] = port
             self._ports.append(port)
+        self._tell(PORT_PROFILE, "ADD", port.getName())
         return True
 
     def addInPort(self, name, inport):
@@ -554,6 +569,9 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 node = self._properties.findNode(key)
                 if node is not None:
                     prop.mergeProperties(node)
+            form = self._properties.getProperty("port.data_type_form")
+            if form:
+                prop.setProperty("data_type_form", form)
             init(prop)
         return True
 
