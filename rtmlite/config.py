@@ -38,7 +38,7 @@ import threading
 from omniORB import CORBA, any as corba_any
 from rtctree.rtc import SDOPackage, SDOPackage__POA
 
-from rtmlite import orb
+from rtmlite import nvutil, orb
 from rtmlite.observer import CONFIGURATION
 from rtmlite.properties import Properties
 
@@ -344,7 +344,7 @@ def _to_pairs(configuration_set):
 
 
 def _to_configuration_set(node):
-    data = [SDOPackage.NameValue(key, CORBA.Any(CORBA.TC_string, value)) for key, value in node.items()]
+    data = [SDOPackage.NameValue(key, nvutil.text_any(value)) for key, value in node.items()]
     return SDOPackage.ConfigurationSet(node.getName(), "", data)
 
 

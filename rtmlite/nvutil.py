@@ -11,10 +11,18 @@ from rtctree.rtc import RTC, SDOPackage
 
 
 def to_any(value):
-    """A CORBA.Any for value: strings become string Anys, an Any is passed through."""
+    """A CORBA.Any for value: strings become string Anys (wstring Anys when not ASCII, see
+    text_any), an Any is passed through."""
     if isinstance(value, CORBA.Any):
         return value
-    return CORBA.Any(CORBA.TC_string, str(value))
+    return text_any(str(value))
+
+
+def text_any(text):
+    """A string Any, or a wstring Any for text that is not ASCII: a CORBA string cannot carry
+    it (omniORB breaks the connection while answering), and RTSystemEditor sends such
+    configuration values as wstrings itself."""
+    return CORBA.Any(CORBA.TC_string if text.isascii() else CORBA.TC_wstring, text)
 
 
 def new_nv(name, value):

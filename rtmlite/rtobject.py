@@ -32,7 +32,7 @@ import uuid
 from omniORB import CORBA
 from rtctree.rtc import RTC, OpenRTM__POA, SDOPackage
 
-from rtmlite import orb
+from rtmlite import nvutil, orb
 from rtmlite.config import ConfigAdmin, Configuration
 from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, Throttle, check_scheduling
 from rtmlite.observer import EC_STATUS, PORT_PROFILE, RTC_STATUS, ObserverHub
@@ -57,7 +57,7 @@ _DEFAULTS = [
 
 
 def _nvlist(pairs):
-    return [SDOPackage.NameValue(key, CORBA.Any(CORBA.TC_string, value)) for key, value in pairs]
+    return [SDOPackage.NameValue(key, nvutil.text_any(value)) for key, value in pairs]
 
 
 def _yes(text, default):
