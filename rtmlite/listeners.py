@@ -17,6 +17,7 @@ is one attribute read and an empty-tuple test.
 """
 import logging
 import sys
+import threading
 
 from rtmlite import cdr, nvutil
 from rtmlite.portbase import RateLimitedLog
@@ -114,26 +115,32 @@ class ConnectorInfo:
 
 
 class ListenerTable:
-    """The listeners of one port: per type an immutable tuple, replaced on add/remove, so
-    call points read it without a lock."""
+    """The listeners of one port: per type an immutable tuple, replaced on add/remove (under
+    a lock: the component and its observers may add at once), so call points read it
+    without one."""
 
     def __init__(self, port, typecode):
         self._port = port
         self._tc = typecode
         self.data = [()] * ConnectorDataListenerType.CONNECTOR_DATA_LISTENER_NUM
         self.plain = [()] * ConnectorListenerType.CONNECTOR_LISTENER_NUM
+        self._lock = threading.Lock()
 
     def add(self, table, kind, listener):
         if not (isinstance(kind, int) and 0 <= kind < len(table)):
             _log.error("port %s: unknown listener type %r", self._port.getName(), kind)
             return False
-        table[kind] = table[kind] + (listener,)
+        with self._lock:
+            table[kind] = table[kind] + (listener,)
         return True
 
     def remove(self, table, kind, listener):
-        if not (isinstance(kind, int) and 0 <= kind < len(table)) or listener not in table[kind]:
+        if not (isinstance(kind, int) and 0 <= kind < len(table)):
             return False
-        table[kind] = tuple(x for x in table[kind] if x is not listener)
+        with self._lock:
+            if listener not in table[kind]:
+                return False
+            table[kind] = tuple(x for x in table[kind] if x is not listener)
         return True
 
     def notify_data(self, kind, info, little, value=None, raw=None):

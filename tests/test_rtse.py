@@ -11,6 +11,7 @@ Components run on rtmlite (rtmlite-rtcd processes, as the demo). The RTSE facts 
 listed in the docstrings of the helpers below.
 """
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -406,3 +407,37 @@ def test_an_observer_that_is_gone_is_removed_and_costs_nothing(rtse, observer_st
     rtsupport.wait_until(lambda: rtse["observers"][WRAPPER].seen("HEARTBEAT", since=began), 5.0,
                          what="heartbeats to RTSE's observer still")
     poll.check()
+
+
+OBSERVER_PROCESS = """
+import sys, time
+from omniORB import CORBA
+from rtctree.rtc import RTC__POA
+orb = CORBA.ORB_init(["observer", "-ORBendPoint", "giop:tcp:127.0.0.1:"], CORBA.ORB_ID)
+poa = orb.resolve_initial_references("RootPOA")
+poa._get_the_POAManager().activate()
+class Observer(RTC__POA.ComponentObserver):
+    def update_status(self, kind, hint):
+        print("event", kind, repr(hint), flush=True)
+servant = Observer()
+poa.activate_object(servant)
+print(orb.object_to_string(servant._this()), flush=True)
+while True:
+    time.sleep(1)
+"""
+
+
+def test_an_observer_process_that_dies_is_removed(rtse, processes):
+    """RTSystemEditor closed (its process gone): the next call fails and the observer goes."""
+    rtc = rtse["rtcs"][UNIT]
+    child = processes.start([sys.executable, "-c", OBSERVER_PROCESS], name="observer")
+    ior = rtsupport.wait_until(lambda: [line for line in child.output().splitlines() if line.startswith("IOR:")],
+                               15.0, what="the observer's IOR")[0]
+    profile = rtse_observer_profile(rtse["orb"].string_to_object(ior))
+    assert rtc.get_configuration().add_service_profile(profile) is True
+    rtsupport.wait_until(lambda: "event RTC_HEARTBEAT ''" in child.output(), 10.0, what="a heartbeat in the child")
+    child.stop(signal.SIGKILL)
+    log = rtse["system"].children[UNIT]
+    rtsupport.wait_until(lambda: "ComponentObserver %s is gone" % profile.id in log.output(), 20.0,
+                         what="the dead observer removed")
+    rtse["poll"].check()
