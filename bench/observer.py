@@ -9,7 +9,12 @@ writes each cycle) and the component's CPU over one window:
 - ``hung``: the same registration, but the servant blocks in ``update_status`` (an observer
   process that stopped answering): the component must notice nothing on its EC.
 
-    python -m bench.observer [--duration 20] [--rate 1000] [--out observer.json]
+On a loaded machine those windows mostly show the load; ``--micro`` adds what does not
+depend on it: the time of one ``OutPort.write`` (flush, to an InPort in this process) with
+no observer and with RTSE's observer attached (best of several rounds), i.e. what the
+observer adds to each write on the EC path.
+
+    python -m bench.observer [--duration 20] [--rate 1000] [--micro] [--out observer.json]
 """
 import argparse
 import json
@@ -90,18 +95,64 @@ def run(settings, variant):
             "threads": resources["threads"][:6]}
 
 
+def micro(writes=20000, rounds=7):
+    """Seconds per OutPort.write without and with an observer (min over rounds)."""
+    from rtctree.rtc import RTC
+    from rtmlite import orb
+    from rtmlite.dataports import InPort, OutPort
+    from rtmlite.observer import ObserverHub
+    orb.init(["-ORBendPoint", "giop:tcp:127.0.0.1:"])
+    value = RTC.TimedDoubleSeq(RTC.Time(0, 0), [0.0] * 7)
+    out, inp = OutPort("JointGripVel", value), InPort("in", RTC.TimedDoubleSeq(RTC.Time(0, 0), []))
+    out.setOwner(None, "Bench0")
+    inp.setOwner(None, "Peer0")
+    props = [SDOPackage.NameValue(k, CORBA.Any(CORBA.TC_string, v)) for k, v in (
+        ("dataport.dataflow_type", "push"), ("dataport.interface_type", "corba_cdr"),
+        ("dataport.subscription_type", "flush"))]
+    code, _ = out.getPortRef().connect(RTC.ConnectorProfile("c", "", [out.getPortRef(), inp.getPortRef()], props))
+    assert code == RTC.RTC_OK
+    hub = ObserverHub(lambda: [out, inp])
+
+    def per_write():
+        best = float("inf")
+        for _ in range(rounds):
+            start = time.perf_counter()
+            for _ in range(writes):
+                out.write()
+            best = min(best, (time.perf_counter() - start) / writes)
+        return best
+    alone = per_write()
+    poa = orb.poa()
+    servant = CountingObserver(hung=False)
+    poa.activate_object(servant)
+    props = [SDOPackage.NameValue(k, CORBA.Any(CORBA.TC_string, v)) for k, v in RTSE_PROPERTIES]
+    assert hub.add(SDOPackage.ServiceProfile("bench", "IDL:OpenRTM/ComponentObserver:1.0", props, servant._this()))
+    observed = per_write()
+    hub.remove_all()
+    out.finalize()
+    inp.finalize()
+    return {"write_us": alone * 1e6, "write_with_observer_us": observed * 1e6,
+            "added_us": (observed - alone) * 1e6, "observer_calls": servant.calls}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=20.0)
     parser.add_argument("--rate", type=float, default=1000.0)
     parser.add_argument("--variants", default=",".join(VARIANTS))
+    parser.add_argument("--micro", action="store_true", help="also time OutPort.write in this process")
     parser.add_argument("--out", default="observer.json")
     args = parser.parse_args(argv)
+    if args.micro:
+        m = micro()
+        print("OutPort.write (flush, local InPort): %.2f us alone, %.2f us with RTSE's observer "
+              "(+%.2f us; %d observer calls)" % (m["write_us"], m["write_with_observer_us"], m["added_us"],
+                                                 m["observer_calls"]))
     workdir = tempfile.mkdtemp(prefix="bench-observer-")
     settings = Settings(duration=args.duration, rate=args.rate, workdir=workdir)
-    results = [run(settings, v.strip()) for v in args.variants.split(",")]
+    results = [run(settings, v.strip()) for v in args.variants.split(",") if v.strip()]
     with open(args.out, "w") as f:
-        json.dump(results, f, indent=1)
+        json.dump({"micro": m if args.micro else None, "windows": results}, f, indent=1)
     print("%-6s %8s %9s %9s %9s %8s %7s" % ("variant", "calls", "p50 ms", "p99 ms", "max ms", "overrun%", "CPU %"))
     for r in results:
         t = r["output_timing"]

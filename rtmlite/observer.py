@@ -116,12 +116,15 @@ class _Observer:
             self._queue.append((kind, hint))
             self._wake.set()
 
-    def post_data(self, hint, interval):
-        """A data event, passed on at most once per interval (OpenRTM's min_interval)."""
-        now = time.monotonic()
-        if now - self._last_data.get(hint, -1e9) > interval:
-            self._last_data[hint] = now
+    def post_data(self, hint, sending, now):
+        """A data event, passed on at most once per min_interval (OpenRTM's rule); the time
+        from which the next one of this hint would be."""
+        interval = self.send_interval if sending else self.receive_interval
+        last = self._last_data.get(hint)
+        if last is None or now - last > interval:
+            self._last_data[hint] = last = now
             self.post(PORT_PROFILE, hint)
+        return last + interval
 
     def _run(self):
         now = time.monotonic()
@@ -152,17 +155,25 @@ class _Observer:
 
 
 class _DataEvents(ConnectorDataListener):
-    """The ON_SEND / ON_RECEIVED listener of one data port while observers want PORT_PROFILE."""
+    """The ON_SEND / ON_RECEIVED listener of one data port while observers want PORT_PROFILE.
+
+    Between two events it costs one clock read: it asks the observers only once the earliest
+    of their min_intervals has passed."""
 
     def __init__(self, hub, hint, sending):
         self._hub = hub
         self._hint = hint
         self._sending = sending
+        self.next_due = 0.0
 
     def __call__(self, info, cdrdata):
-        for obs in self._hub.observers:
-            if PORT_PROFILE in obs.kinds:
-                obs.post_data(self._hint, obs.send_interval if self._sending else obs.receive_interval)
+        now = time.monotonic()
+        if now >= self.next_due:
+            due = now + LIVENESS_INTERVAL
+            for obs in self._hub.observers:
+                if PORT_PROFILE in obs.kinds:
+                    due = min(due, obs.post_data(self._hint, self._sending, now))
+            self.next_due = due
         return ConnectorListenerStatus.NO_CHANGE, cdrdata
 
 
@@ -194,6 +205,8 @@ class ObserverHub:
             self.observers = tuple(o for o in self.observers if o.id != profile.id) + (obs,)
             if not self._data_listeners:
                 self._attach_data_listeners()
+            for _, _, listener in self._data_listeners:
+                listener.next_due = 0.0     # the new observer's first data event is due now
         for o in old:
             o.stop()
         obs.start()
