@@ -364,6 +364,10 @@ def test_restore_the_saved_system_then_activate_through_the_owned_context(rtse):
         assert line_drawn(orb, src, dst) == conn.connector_id          # the saved id is kept
     restore(orb, rtcs, SYSTEM_XML)                                      # again: connectors skipped
     assert len(port_of(rtcs[WRAPPER], "Th").get_connector_profiles()) == 1
+    rtsupport.wait_until(lambda: observers[RMRC].seen("EC_STATUS", "RATE_CHANGED:0"), 5.0, what="RATE_CHANGED:0")
+    rtsupport.wait_until(lambda: observers[UNIT].seen("CONFIGURATION", "UPDATE_CONFIG_SET: default")
+                         or observers[UNIT].seen("CONFIGURATION", "ACTIVATE_CONFIG_SET: default"), 5.0,
+                         what="the restored set activated")
     began = time.monotonic()
     for name in INSTANCES:
         rtc = rtcs[name]
