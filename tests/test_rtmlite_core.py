@@ -967,3 +967,45 @@ def test_rtshell_against_a_component_in_another_process(naming_service, processe
     rtshell("rtexit", path)
     wait_until(lambda: not child.alive(), 20, what="child exits after rtexit")
     assert child.popen.returncode == 0 and "finalized CoreProbe0" in child.output(), child.output()
+
+
+# --- ComponentObserver (observer.py) -------------------------------------------------------
+
+class RecordingObserver(RTC__POA.ComponentObserver):
+    def __init__(self):
+        self.events = []
+
+    def update_status(self, status_kind, hint):
+        self.events.append((str(status_kind), hint))
+
+
+def test_observer_filters_by_observed_status_and_leaves_on_remove(make):
+    comp, ref = make(conf=CONF)
+    servant = RecordingObserver()
+    orb.poa().activate_object(servant)
+    cfg = ref.get_configuration()
+    props = [SDOPackage.NameValue("observed_status", string_any("rtc_status, CONFIGURATION")),
+             SDOPackage.NameValue("heartbeat.enable", string_any("NO"))]
+    for refused in (SDOPackage.ServiceProfile("", "IDL:OpenRTM/ComponentObserver:1.0", props, servant._this()),
+                    SDOPackage.ServiceProfile("x", "IDL:SomethingElse:1.0", props, servant._this()),
+                    SDOPackage.ServiceProfile("x", "IDL:OpenRTM/ComponentObserver:1.0", props, None)):
+        assert cfg.add_service_profile(refused) is False
+    assert cfg.add_service_profile(SDOPackage.ServiceProfile(
+        "obs", "IDL:omg.org/RTC/ComponentObserver:1.0", props, servant._this())) is True
+    assert ec_of(ref).activate_component(ref) == RTC.RTC_OK
+    cfg.set_configuration_set_values(conf_set("mode1", gain="8.5"))
+    cfg.activate_configuration_set("mode1")
+    wait_until(lambda: ("CONFIGURATION", "UPDATE_CONFIG_PARAM: mode1.gain") in servant.events,
+               what="the parameter update event")
+    assert ec_of(ref).deactivate_component(ref) == RTC.RTC_OK
+    wait_until(lambda: ("RTC_STATUS", "INACTIVE:0") in servant.events, what="INACTIVE:0")
+    wanted = [("RTC_STATUS", "ACTIVE:0"), ("CONFIGURATION", "SET_CONFIG_SET: mode1"),
+              ("CONFIGURATION", "ACTIVATE_CONFIG_SET: mode1"), ("CONFIGURATION", "UPDATE_CONFIG_SET: mode1"),
+              ("CONFIGURATION", "UPDATE_CONFIG_PARAM: mode1.gain"), ("RTC_STATUS", "INACTIVE:0")]
+    assert [e for e in servant.events if e in wanted] == wanted
+    assert {kind for kind, _ in servant.events} == {"RTC_STATUS", "CONFIGURATION"}   # no PORT_PROFILE, HEARTBEAT
+    assert cfg.remove_service_profile("obs") is True and cfg.remove_service_profile("obs") is False
+    count = len(servant.events)
+    assert ec_of(ref).activate_component(ref) == RTC.RTC_OK
+    assert ec_of(ref).deactivate_component(ref) == RTC.RTC_OK
+    assert len(servant.events) == count
