@@ -22,10 +22,14 @@ Deliberate differences from OpenRTM (everything else follows ``ConfigAdmin.py`` 
 * A list is updated in place (``var[0][:] = items``) only after every item converted,
   so a partly bad list never leaves half-converted items behind.
 
-Kept from OpenRTM although surprising: any set edit marks the configuration "not active"
-until ``activate_configuration_set`` (``get_active_configuration_set`` raises NotAvailable
-meanwhile, so ``rtconf -s other X set p v`` leaves no active set shown); an empty value
-never converts; a bound parameter missing from the active set keeps its value.
+* ``get_active_configuration_set`` always answers the active set, also while an edited set
+  awaits ``activate_configuration_set``. OpenRTM raises NotAvailable in that window, and
+  RTSystemEditor drops a component from its diagram when its once-a-second poll meets
+  any exception (its Apply edits every set, then activates, so a poll can land there).
+
+Kept from OpenRTM although surprising: any set edit leaves the edited values unapplied
+until ``activate_configuration_set``; an empty value never converts; a bound parameter
+missing from the active set keeps its value.
 """
 import copy
 import logging
@@ -34,7 +38,8 @@ import threading
 from omniORB import CORBA, any as corba_any
 from rtctree.rtc import SDOPackage, SDOPackage__POA
 
-from rtmlite import orb
+from rtmlite import nvutil, orb
+from rtmlite.observer import CONFIGURATION
 from rtmlite.properties import Properties
 
 _log = logging.getLogger(__name__)
@@ -149,9 +154,10 @@ class ConfigAdmin:
     flags, so the per-tick call costs no lock.
     """
 
-    def __init__(self, configsets, validator=None):
+    def __init__(self, configsets, validator=None, observers=None):
         self._configsets = configsets
         self._validator = validator
+        self._observers = observers     # ObserverHub: CONFIGURATION events
         self._active_id = "default"
         self._active = True
         self._changed = False
@@ -212,6 +218,16 @@ class ConfigAdmin:
                 if conf is not None and node.hasKey(name) and \
                         conf.update(node.getProperty(name), self._validator):
                     self._changed_params.append(name)
+            if config_param is None:
+                self._tell("UPDATE_CONFIG_SET: " + config_set)
+            for name in self._changed_params:
+                self._tell("UPDATE_CONFIG_PARAM: %s.%s" % (config_set, name))
+
+    def _tell(self, hint):
+        """A CONFIGURATION event for the observers, with OpenRTM's hint text."""
+        hub = self._observers
+        if hub is not None and hub.observers:
+            hub.post(CONFIGURATION, hint)
 
     def isExist(self, param_name):
         return param_name in self._params
@@ -276,6 +292,7 @@ class ConfigAdmin:
                 self._new_sets.append(set_id)
             self._changed = True
             self._active = False
+        self._tell(("ADD_CONFIG_SET: " if add else "SET_CONFIG_SET: ") + set_id)
         return True
 
     def _check(self, set_id, values):
@@ -302,6 +319,7 @@ class ConfigAdmin:
             self._new_sets.remove(config_id)
             self._changed = True
             self._active = False
+        self._tell("REMOVE_CONFIG_SET: " + config_id)
         return True
 
     def activateConfigurationSet(self, config_id):
@@ -312,6 +330,7 @@ class ConfigAdmin:
             self._active_id = config_id
             self._active = True
             self._changed = True
+        self._tell("ACTIVATE_CONFIG_SET: " + config_id)
         return True
 
 
@@ -325,15 +344,16 @@ def _to_pairs(configuration_set):
 
 
 def _to_configuration_set(node):
-    data = [SDOPackage.NameValue(key, CORBA.Any(CORBA.TC_string, value)) for key, value in node.items()]
+    data = [SDOPackage.NameValue(key, nvutil.text_any(value)) for key, value in node.items()]
     return SDOPackage.ConfigurationSet(node.getName(), "", data)
 
 
 class Configuration(SDOPackage__POA.Configuration):
     """The SDO Configuration object of one component (a CORBA object of its own, §7)."""
 
-    def __init__(self, admin):
+    def __init__(self, admin, observers):
         self._admin = admin
+        self._observers = observers     # ObserverHub: the SDO service consumers served
         self._objref = None
         self._device_profile = SDOPackage.DeviceProfile("", "", "", "", [])
         self.organizations = []
@@ -349,13 +369,16 @@ class Configuration(SDOPackage__POA.Configuration):
         return True
 
     def add_service_profile(self, sProfile):
-        """No SDO service consumers (ComponentObserver …) in rtmlite: false, as OpenRTM does for
-        an interface type it has no factory for."""
-        _log.info("add_service_profile(%r): SDO service consumers are not supported", sProfile.id)
+        """A ComponentObserver (observer.py) is attached; anything else (RTSystemEditor's empty
+        probe profile included) answers false, as OpenRTM does for a type it has no factory for."""
+        if self._observers.add(sProfile):
+            return True
+        _log.info("add_service_profile(%r, %r): not a ComponentObserver profile; refused",
+                  sProfile.id, sProfile.interface_type)
         return False
 
     def remove_service_profile(self, id_):
-        return False
+        return self._observers.remove(id_)
 
     def add_organization(self, organization_object):
         self.organizations.append(organization_object)
@@ -402,9 +425,8 @@ class Configuration(SDOPackage__POA.Configuration):
             return _to_configuration_set(self._admin.getConfigurationSet(config_id))
 
     def get_active_configuration_set(self):
+        """The active set, edited or not (never NotAvailable: see the module docstring)."""
         with self._admin.lock:
-            if not self._admin.isActive():
-                raise SDOPackage.NotAvailable("NotAvailable: Configuration.get_active_configuration_set()")
             return _to_configuration_set(self._admin.getActiveConfigurationSet())
 
     def set_configuration_set_values(self, configuration_set):
