@@ -95,16 +95,16 @@ def rtshell(command, *args, timeout=60, check=True, env=None, cwd=None):
 
 class Process:
     """A child process in its own session (process group), output to ``log_path`` (a
-    temporary file by default), stopped by its PID."""
+    temporary file by default; ``append``: after what is there), stopped by its PID."""
 
-    def __init__(self, argv, env=None, cwd=None, name="proc", log_path=None):
-        self.argv = list(argv)
+    def __init__(self, argv, env=None, cwd=None, name="proc", log_path=None, append=False):
+        self.argv, self.env, self.cwd = list(argv), env, cwd
         if log_path is None:
             with tempfile.NamedTemporaryFile(prefix=name + "-", suffix=".log",
                                              delete=False) as log:
                 log_path = log.name
         self.log_path = log_path
-        self._log = open(log_path, "wb")
+        self._log = open(log_path, "ab" if append else "wb")
         self.popen = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
                                       stdin=subprocess.DEVNULL, env=env, cwd=cwd,
                                       start_new_session=True)
@@ -126,6 +126,16 @@ class Process:
             return self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
             return None
+
+    def kill(self):
+        """SIGKILL to our process group (no cleanup, as a crash or power cut); reaped."""
+        if self.popen.poll() is None:
+            try:
+                os.killpg(self.popen.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.popen.wait()
+        self._log.close()
 
     def stop(self, sig=signal.SIGTERM, timeout=10.0):
         """``sig`` to our process group, SIGKILL if it lingers; the exit status."""
