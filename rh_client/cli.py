@@ -7,6 +7,10 @@
     cond | mode                                   print the condition / mode
     watch [--count N] [--duration S]              print each change of GripperStatus
 
+``--endpoint ADDR`` is the address this command's ORB listens on and publishes (watch and
+--wait receive GripperStatus there); by default 127.0.0.1 when the naming service is on
+this host, else this host's address on the route to the naming service.
+
 The component is found in the naming service by its instance name, bound either as
 ``NAME.rtc`` or under OpenRTM's default ``HOST.host_cxt/NAME.rtc`` (a full naming path,
 or an rtshell path ``/host:port/...``, works too). The ``com_tool_ctrl`` reference is
@@ -17,7 +21,8 @@ So this also works against the original C++ component.
 Exit status (see :data:`EXIT`): 0 done; 1 the component answered with an error code;
 2 usage; 3 the motion ended without reaching its target (stopped, obstruction, timeout,
 ...); 4 --wait gave up; 5 the component is not active; 6 naming service, component or
-port not found; 7 communication failure.
+port not found; 7 communication failure; 8 watch received no GripperStatus for
+:func:`silence_limit` (the component cannot reach this host's endpoint, or stopped writing).
 """
 from __future__ import annotations
 
@@ -33,13 +38,13 @@ from omniORB import CORBA
 from rh_client import codes
 from rh_client.errors import ConnectError, NotActiveError, NotFoundError, describe, is_not_active
 from rh_client.naming import DEFAULT_NAMING, Naming, split_rtshell_path
-from rh_client.orb import exit_process, get_orb, shutdown_orb
+from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 from rh_client.ports import Tap, connect_service, find_port, nv_dict
 from rh_idl import _GlobalIDL
 
 EXIT = {
     "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
-    "not_active": 5, "not_found": 6, "communication": 7,
+    "not_active": 5, "not_found": 6, "communication": 7, "no_samples": 8,
 }
 SERVICE_PORT = "ComRHHandWrap"
 SERVICE_TYPE = "com_tool_ctrl"
@@ -47,6 +52,7 @@ SERVICE_INSTANCE = "com_tool_ctrl"
 STATUS_PORT = "GripperStatus"
 DEFAULT_COMPONENT = "RH_HandCtrlWrapper0"
 POLL_INTERVAL = 0.01
+MIN_SILENCE = 2.0   # s: watch gives up after no GripperStatus for this long at least
 TARGET = {"open": codes.Condition.OPEN, "close": codes.Condition.CLOSED}
 
 
@@ -105,14 +111,17 @@ class Gripper:
         except NotFoundError:
             return None
 
-    def length_unit(self):
-        """The component's length_unit (from its active configuration set), default "m"."""
+    def parameter(self, name, default):
+        """A parameter of the component's active configuration set, else ``default``."""
         try:
             conf = self.rtc.get_configuration()
             active = conf.get_active_configuration_set()
-            return nv_dict(active.configuration_data).get("length_unit", "m").strip()
+            return nv_dict(active.configuration_data).get(name, default).strip()
         except CORBA.Exception:
-            return "m"
+            return default
+
+    def length_unit(self):
+        return self.parameter("length_unit", "m")
 
     def close(self):
         self.connection.close()
@@ -210,15 +219,27 @@ def _query(gripper, args, out):
     return EXIT["refused"] if value == codes.ERROR else EXIT["ok"]
 
 
+def silence_limit(status_rate):
+    """How long watch waits for a GripperStatus sample before it gives up: five periods
+    of the component's status_rate, at least 2 s."""
+    try:
+        rate = float(status_rate)
+    except ValueError:
+        rate = 0.0
+    return max(MIN_SILENCE, 5.0 / rate) if rate > 0 else MIN_SILENCE
+
+
 def _watch(gripper, args, out):
     port = gripper.status_port()
     if port is None:
         raise CommandFailed(EXIT["not_found"], "the component has no %s port" % STATUS_PORT)
     unit = gripper.length_unit()
+    patience = silence_limit(gripper.parameter("status_rate", ""))
     feed = StatusFeed(gripper.orb, port)
     print("watching %s:%s (Ctrl-C to stop)" % (gripper.path, STATUS_PORT), file=out, flush=True)
     last, printed = None, 0
     end = time.monotonic() + args.duration if args.duration else None
+    heard = time.monotonic()
     try:
         while args.count is None or printed < args.count:
             timeout = 0.2 if end is None else min(0.2, end - time.monotonic())
@@ -227,7 +248,13 @@ def _watch(gripper, args, out):
             try:
                 sample = feed.samples.get(timeout=timeout)
             except queue.Empty:
+                if time.monotonic() - heard > patience:
+                    raise CommandFailed(EXIT["no_samples"], "no %s sample for %.1f s: the "
+                                        "component cannot reach this process at %s (see "
+                                        "--endpoint), or it stopped writing" % (
+                                            STATUS_PORT, patience, args.endpoint)) from None
                 continue
+            heard = time.monotonic()
             values = tuple(sample.data)
             if values == last:
                 continue
@@ -247,9 +274,13 @@ def build_parser():
         "through RH_HandCtrlWrapper's com_tool_ctrl service.",
         epilog="Exit status: 0 done, 1 error code from the component, 2 usage, 3 motion "
         "ended without reaching its target, 4 --wait timed out, 5 component not active, "
-        "6 not found, 7 communication failure.")
+        "6 not found, 7 communication failure, 8 watch received no samples.")
     parser.add_argument("--naming", "-n", default=DEFAULT_NAMING, metavar="HOST:PORT",
                         help="naming service (default %(default)s)")
+    parser.add_argument("--endpoint", metavar="ADDR",
+                        help="address this command listens on and publishes (default: "
+                             "127.0.0.1 for a local naming service, else the local address "
+                             "of the route to it)")
     parser.add_argument("--component", "-c", default=DEFAULT_COMPONENT, metavar="NAME",
                         help="instance name or naming path (default %(default)s)")
     parser.add_argument("--port", default=SERVICE_PORT, help="service port (default %(default)s)")
@@ -304,7 +335,9 @@ def run(argv=None, orb=None, out=None):
     gripper = None
     own_orb = orb is None
     try:
-        orb = orb or get_orb()
+        if args.endpoint is None:
+            args.endpoint = endpoint_for(split_rtshell_path(args.component, args.naming)[0])
+        orb = orb or get_orb(endpoint=args.endpoint)
         gripper = Gripper(orb, args.naming, args.component, args.port, args.instance)
         if args.command in ("open", "close", "stop"):
             return _command(gripper, args, out)

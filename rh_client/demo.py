@@ -24,7 +24,7 @@ from rh_client import codes
 from rh_client import system as rhsystem
 from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming
-from rh_client.orb import exit_process, get_orb, shutdown_orb
+from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 from rh_client.ports import Samples, Tap, find_port
 from rh_client.processes import executable
 
@@ -205,17 +205,18 @@ def run(args):
     extra = {rhsystem.WRAPPER: {"Manipulator.RH_HandCtrlWrapper.conf.default.status_rate":
                                 "%g" % STATUS_RATE}}
     group = rhsystem.members(object_width=args.object_width)
+    endpoint = args.endpoint or endpoint_for(args.naming)
     system = rhsystem.System(workdir=args.out, naming=args.naming, extra_conf=extra,
-                             group=group, say=say)
+                             group=group, say=say, endpoint=endpoint)
     taps = []
-    orb = get_orb()
+    orb = get_orb(endpoint=endpoint)
     try:
         system.start()
         recorder = Recorder(time.monotonic())
         taps = tap_system(orb, system, recorder)
         say("recording ThPos, JointGripVel and GripperStatus")
-        close_status, _ = rh_gripper(system.naming, "close", "--wait")
-        open_status, _ = rh_gripper(system.naming, "open", "--wait")
+        close_status, _ = rh_gripper(system.naming, "--endpoint", endpoint, "close", "--wait")
+        open_status, _ = rh_gripper(system.naming, "--endpoint", endpoint, "open", "--wait")
         time.sleep(0.2)   # the last samples of the run (not a synchronisation)
     finally:
         for tap in taps:
@@ -264,6 +265,10 @@ def _main(argv):
     parser.add_argument("--naming", default=DEFAULT_NAMING, metavar="HOST:PORT",
                         help="naming service to use; one is started on a free loopback "
                              "port if none answers there (default %(default)s)")
+    parser.add_argument("--endpoint", metavar="ADDR",
+                        help="address the components and the recorder listen on and publish "
+                             "(default: 127.0.0.1 for a local naming service, else the local "
+                             "address of the route to it)")
     parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
                         help="width of the simulated object [m] (default %(default)s)")
     args = parser.parse_args(argv)

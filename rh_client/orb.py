@@ -1,30 +1,63 @@
 """The ORB of a client process (rh-gripper, the demo, the bench, the tests): one per
-process, on loopback, root POA active; servants of the client (taps) live in its POA."""
+process, root POA active; servants of the client (taps) live in its POA. It listens on
+and publishes one address: loopback, or the one :func:`endpoint_for` picks for a naming
+service on another host."""
 from __future__ import annotations
 
+import ipaddress
 import os
+import socket
 import sys
 import threading
 
 import omniORB
 from omniORB import CORBA
 
-ORB_ARGS = ["-ORBendPoint", "giop:tcp:127.0.0.1:", "-ORBclientCallTimeOutPeriod", "5000"]
+LOOPBACK = "127.0.0.1"
+ORB_ARGS = ["-ORBclientCallTimeOutPeriod", "5000"]
 
 _orb_lock = threading.Lock()
 _orb = None
 
 
-def get_orb(extra_args=()):
-    """The process's ORB (created once, loopback endpoint) with its root POA active.
+def endpoint_for(naming):
+    """The address this process's ORB should listen on and publish, for a naming service
+    at ``host:port``: 127.0.0.1 when that is on this host's loopback, otherwise the local
+    address of the route to it, which is where the naming service's peers can call back
+    (a tap's InPort, pushed to by a component on another host). No packet is sent: a UDP
+    socket's connect() only picks the route. 127.0.0.1 when there is no route at all
+    (then the naming service is unreachable anyway, and says so)."""
+    host, _, port = naming.rpartition(":")
+    host = (host or naming).strip("[]")
+    try:
+        infos = socket.getaddrinfo(host, int(port) if port.isdigit() else 2809,
+                                   socket.AF_INET, socket.SOCK_DGRAM)
+    except (OSError, ValueError):
+        return LOOPBACK
+    target = infos[0][4]
+    if ipaddress.ip_address(target[0]).is_loopback:
+        return LOOPBACK
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        try:
+            sock.connect(target)
+        except OSError:
+            return LOOPBACK
+        return sock.getsockname()[0]
+
+
+def get_orb(extra_args=(), endpoint=LOOPBACK):
+    """The process's ORB with its root POA active, listening on and publishing
+    ``endpoint`` (an address, see :func:`endpoint_for`).
 
     omniORB has one ORB per process: when other code destroyed it, a new one is made.
-    ``extra_args`` (omniORB options, later ones win) count only when it is created.
+    ``extra_args`` (omniORB options, later ones win) and ``endpoint`` count only when it
+    is created.
     """
     global _orb
     with _orb_lock:
         if _orb is None or omniORB.orb is not _orb:
-            _orb = CORBA.ORB_init(["rh_client"] + ORB_ARGS + list(extra_args), CORBA.ORB_ID)
+            args = ["-ORBendPoint", "giop:tcp:%s:" % endpoint] + ORB_ARGS + list(extra_args)
+            _orb = CORBA.ORB_init(["rh_client"] + args, CORBA.ORB_ID)
             _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb
 

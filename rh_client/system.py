@@ -32,7 +32,7 @@ import rtsprofile.targets
 from rh_client import rtcconf
 from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
-from rh_client.orb import get_orb
+from rh_client.orb import LOOPBACK, get_orb
 from rh_client.ports import DATA_TYPE
 from rh_client.processes import NamingService, Process, child_env, rtshell, wait_until
 
@@ -158,16 +158,19 @@ class System:
     """Start, wire, activate and stop the system (use as a context manager).
 
     ``naming``: use the naming service answering there, else (``start_naming``) start
-    omniNames on a free loopback port. ``extra_conf``: {instance: {key: value}} lines added
+    omniNames on a free loopback port. ``endpoint``: the address the components listen on
+    and publish (loopback: also the Unix-domain endpoint). ``extra_conf``: {instance: {key: value}} lines added
     to that component's rtc.conf (e.g. ``{"RHUnitSim0": {"Simulator.RHUnitSim.conf.default.
     object_width": "0"}}``). ``naming_format``: OpenRTM's naming.formats for the components.
     """
 
     def __init__(self, workdir=None, naming=DEFAULT_NAMING, start_naming=True, rate=1000.0,
-                 extra_conf=None, naming_format="%n.rtc", group=None, say=None):
+                 extra_conf=None, naming_format="%n.rtc", group=None, say=None,
+                 endpoint=LOOPBACK):
         self.workdir = os.path.abspath(workdir or tempfile.mkdtemp(prefix="rh-system-"))
         os.makedirs(self.workdir, exist_ok=True)
         self.naming = naming
+        self.endpoint = endpoint
         self._start_naming = start_naming
         self.rate = rate
         self.extra_conf = extra_conf or {}
@@ -195,12 +198,19 @@ class System:
         return address
 
     # -- components --------------------------------------------------------------------
-    def conf_keys(self, member):
-        """The rtc.conf keys of one component's process (dicts, later ones win)."""
+    def endpoints(self, endpoint=None):
+        """corba.endpoints of a component: as the project's rtc.conf on loopback, the
+        one given address otherwise."""
+        endpoint = endpoint or self.endpoint
+        return "127.0.0.1:, giop:unix:" if endpoint == LOOPBACK else "%s:" % endpoint
+
+    def conf_keys(self, member, endpoint=None):
+        """The rtc.conf keys of one component's process (dicts, later ones win);
+        ``endpoint``: its address when not the system's."""
         path = member.path()
         conf_file = member.conf_file and os.path.join(os.path.dirname(path), member.conf_file)
         return (rtcconf.loopback_keys(self.naming, self.naming_format, member.rate or self.rate,
-                                      endpoints="127.0.0.1:, giop:unix:"),  # as the project's
+                                      endpoints=self.endpoints(endpoint)),
                 rtcconf.component_keys(path, member.type_name, member.category, conf_file),
                 self.extra_conf.get(member.instance, {}))
 

@@ -14,7 +14,7 @@ import pytest
 import rtsupport
 from rh_client import cli
 from rh_client import codes
-from rh_client.orb import get_orb
+from rh_client.orb import endpoint_for, get_orb
 from rh_client import system as rhsystem
 from system_probes import connectors
 
@@ -151,3 +151,15 @@ def test_readme_example_gets_the_reference_through_the_service_port(orb, whole):
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == [str(int(codes.Condition.OPEN))]
     assert connectors(orb, whole.naming, "ComRHHandWrap") == []
+
+
+def test_watch_gives_up_after_five_status_periods_at_least_2s():
+    assert cli.silence_limit("10") == 2.0           # 5 periods = 0.5 s: the floor
+    assert cli.silence_limit("1") == 5.0
+    assert cli.silence_limit("") == cli.MIN_SILENCE  # an older component: no status_rate
+    assert cli.EXIT["no_samples"] == 8
+
+
+def test_the_default_endpoint_is_loopback_for_a_local_naming_service():
+    assert endpoint_for("127.0.0.1:2809") == "127.0.0.1"
+    assert endpoint_for("localhost") == "127.0.0.1"
