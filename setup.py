@@ -67,6 +67,7 @@ setup(
         "console_scripts": [
             "rtmlite-rtcd = rtmlite.rtcd:run",
             "rh-gripper = rh_client.cli:main",
+            "rh-supervise = rh_client.supervise:main",
             "rh-demo = rh_client.demo:main",
         ],
     },
