@@ -23,8 +23,9 @@ import numpy as np
 
 from bench import procs, profile, stats
 from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
-from rh_client.processes import NamingService, Process
 from bench.rtlink import Link, LinkError
+from rh_client import netns
+from rh_client.processes import NamingService, Process, omninames_binary, port_open, wait_until
 
 COMPONENT_FILE = os.path.join(REPO, "RH_HandCtrlWrapper.py")
 COMPONENT_CLASS = "RH_HandCtrlWrapper"
@@ -61,6 +62,7 @@ class Settings:
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
+    netns: bool = False             # component and peer on two network namespaces (veth)
 
 
 def _bare_run(settings, rate, duration, name):
@@ -155,37 +157,59 @@ class Session:
         self.settings, self.runtime, self.python, self.tag = settings, runtime, python, tag
         self.host_out, self.host_capacity = host_out, host_capacity
         self.procs = []
-        self.naming = self.link = None
+        self.naming = self.link = self.lab = self.peer = None
         self.peer_out = os.path.join(settings.workdir, "%s-peer.npz" % tag)
 
-    def _start(self, argv, env, name):
+    def _start(self, argv, env, name, host=None):
+        if host is not None:
+            argv = host.command(argv)
         if self.settings.chrt:      # every thread of the process, the ORB's too
             argv = ["chrt", "-f", str(self.settings.chrt)] + argv
         proc = Process(argv, env=env, cwd=REPO, name="%s-%s" % (self.tag, name))
         self.procs.append(proc)
         return proc
 
+    def _hosts(self):
+        """(naming address, component host, peer host): loopback and None, None; or with
+        --netns two hosts of a lab joined by veth, omniNames on the component's."""
+        if not self.settings.netns:
+            self.naming = NamingService().start()
+            return self.naming.address, None, None
+        try:
+            self.lab = netns.Lab(["comp", "peer"], controller=True).create()
+        except netns.NetnsError as err:
+            raise CaseError("--netns: cannot create the namespaces: %s" % err) from err
+        comp = self.lab["comp"]
+        logdir = os.path.join(self.settings.workdir, self.tag + "-omninames")
+        os.makedirs(logdir, exist_ok=True)
+        self._start([omninames_binary(), "-start", "2809", "-logdir", logdir, "-ORBendPoint",
+                     "giop:tcp:%s:2809" % comp.address], None, "omniNames", comp)
+        wait_until(lambda: port_open(2809, comp.address), 10, what="omniNames in the lab")
+        return "%s:2809" % comp.address, comp, self.lab["peer"]
+
     def start(self):
         s = self.settings
-        self.naming = NamingService().start()
         workdir = s.workdir
-        peer_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-peer.conf"),
-                                   self.naming.address, s.rate * PEER_RATE_FACTOR,
-                                   component=False)
-        comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"),
-                                   self.naming.address, s.rate, ec_priority=s.ec_priority)
+        naming, comp_host, peer_host = self._hosts()
+        peer_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-peer.conf"), naming,
+                                   s.rate * PEER_RATE_FACTOR, component=False,
+                                   endpoint=peer_host and peer_host.address)
+        comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"), naming,
+                                   s.rate, ec_priority=s.ec_priority,
+                                   endpoint=comp_host and comp_host.address)
         if s.peer:
-            self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf, "--out",
-                         self.peer_out, "--jointnum", str(s.jointnum)], env_for("embedded"), "peer")
+            self.peer = self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf,
+                                     "--out", self.peer_out, "--jointnum", str(s.jointnum)],
+                                    env_for("embedded"), "peer", peer_host)
         if self.host_out:
             argv = [self.python, "-m", "bench.host", "--component", COMPONENT_FILE,
                     "--class", COMPONENT_CLASS, "--capacity", str(self.host_capacity),
                     "--out", self.host_out, "--", "-f", comp_conf]
         else:
             argv = [self.python, COMPONENT_FILE, "-f", comp_conf]
-        self.comp = self._start(argv, env_for(self.runtime), "comp")
+        self.comp = self._start(argv, env_for(self.runtime), "comp", comp_host)
         try:
-            self.link = Link(self.naming.address)
+            self.link = Link(naming)
             refs = {"comp": self.link.resolve(INSTANCE)}
             if s.peer:
                 refs["peer"] = self.link.resolve(PEER)
@@ -216,6 +240,8 @@ class Session:
             proc.stop()
         if self.naming is not None:
             self.naming.stop()
+        if self.lab is not None:
+            self.lab.close()
         if not os.path.exists(self.peer_out):
             return None
         with np.load(self.peer_out) as data:
@@ -272,7 +298,7 @@ def main(settings, runtime, python):
         session.check_alive()
         names = profile.thread_names(session.comp.pid)
         sampler = ProcSampler(session.comp.pid, settings.sample_interval, names)
-        peer = ProcSampler(session.procs[0].pid, settings.duration) if settings.peer else None
+        peer = ProcSampler(session.peer.pid, settings.duration) if settings.peer else None
         with contextlib.ExitStack() as window:
             for s in (sampler, peer):
                 if s is not None:

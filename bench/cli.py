@@ -56,6 +56,10 @@ def parse_args(argv):
     p.add_argument("--subscription", choices=("flush", "new", "periodic"), default="flush",
                    help="subscription type of the four connections (default flush: every "
                         "cycle's sample is sent, synchronously in onExecute)")
+    p.add_argument("--netns", action="store_true",
+                   help="the peer and the component (with omniNames) on two network "
+                        "namespaces joined by veth, as two hosts (rh_client.netns; needs "
+                        "root); TCP endpoints only")
     p.add_argument("--no-peer", action="store_true",
                    help="diagnostic: no peer, no port connected (the EC and the component alone)")
     p.add_argument("--ec-priority", type=int, default=0, metavar="N",
@@ -159,7 +163,8 @@ def main(argv=None):
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
                               profile_s=args.profile, warmup=args.warmup,
                               subscription=args.subscription, peer=not args.no_peer,
-                              ec_priority=args.ec_priority, chrt=args.chrt, workdir=workdir)
+                              ec_priority=args.ec_priority, chrt=args.chrt, workdir=workdir,
+                              netns=args.netns)
     pythons = dict(runtimes)
     if "embedded" not in pythons:   # the peer and the bare loop still run on this one
         pythons["bench"] = sys.executable
@@ -175,6 +180,7 @@ def main(argv=None):
                      "warmup_s": args.warmup, "subscription": args.subscription,
                      "peer": not args.no_peer, "ec_priority": args.ec_priority,
                      "background_load": args.background_load, "chrt": args.chrt,
+                     "netns": args.netns,
                      "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},
         "runtimes": {},

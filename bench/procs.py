@@ -24,12 +24,15 @@ def env_for(runtime):
     return env
 
 
-def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0):
+def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0,
+                   endpoint=None):
     """The project's rtc.conf with this run's naming service, rate and a flat naming
     format (``<instance>.rtc``). For the component (run as a script, which creates its
     own instance) its config file by absolute path and no preload; for a peer only the
     process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
-    (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key)."""
+    (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key). ``endpoint``:
+    the process's one TCP endpoint instead of the project's loopback and Unix-domain
+    ones (a host of a netns lab)."""
     keys = rtcconf.read(os.path.join(REPO, "rtc.conf"))
     for key in list(keys):
         component_key = key.endswith(".config_file") or key == "configuration.active_config"
@@ -46,6 +49,8 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0)
     })
     if ec_priority:
         keys["exec_cxt.periodic.priority"] = str(ec_priority)
+    if endpoint:
+        keys["corba.endpoints"] = endpoint + ":"
     return rtcconf.write(path, keys)
 
 

@@ -261,6 +261,8 @@ def header(results):
         extra += ", component and peer processes under chrt -f %d" % s["chrt"]
     if s.get("background_load"):
         extra += ", %d background load processes" % s["background_load"]
+    if s.get("netns"):
+        extra += ", component and peer on two network namespaces (veth, TCP)"
     settings = "Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s." % (
         s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), extra,
         ",".join(s["cases"]), steps)

@@ -117,3 +117,20 @@ def _load_processes():
         except OSError:
             pass
     return pids
+
+
+def test_netns_puts_the_peer_on_another_host(tmp_path, capsys):
+    """--netns: the component (with omniNames) and the peer in two namespaces joined by
+    veth; the figures are measured as on one host, and the namespaces are gone after."""
+    before = _namespaces()
+    results = run(tmp_path, "--runtime", "embedded", "--cases", "main,cost", "--netns")
+    r = results["runtimes"]["embedded"]
+    assert results["settings"]["netns"] is True
+    assert r["latency"]["thpos_th"]["count"] > 0 and r["cost"]["on_execute_ms"]["count"] > 0
+    assert r["resources"]["cpu_pct"] > 0 and r["peer_cpu_pct"] > 0
+    assert "two network namespaces" in capsys.readouterr().out
+    assert _namespaces() == before
+
+
+def _namespaces():
+    return set(os.listdir("/run/netns")) if os.path.isdir("/run/netns") else set()
