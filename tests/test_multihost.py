@@ -21,7 +21,7 @@ import time
 import pytest
 
 import rtsupport
-from rh_client import codes, netns, processes, rtcconf
+from rh_client import cli, codes, netns, processes, rtcconf
 from rh_client import system as rhsystem
 from rh_client.system import RMRC, UNIT, WRAPPER
 
@@ -372,9 +372,9 @@ class TestOneSystem:
         for host in ("a", "b", "c"):
             result = wired.gripper(host, "mode")
             assert result.returncode == 0, (host, result)
-        refused = wired.gripper("d", "open")
-        assert refused.returncode in (6, 7), refused
-        assert "COMM_FAILURE" in refused.stderr, refused
+        refused = wired.gripper("d", "open")     # its first call, get_ports, is refused
+        assert refused.returncode == cli.EXIT["not_found"], refused
+        assert "does not answer: COMM_FAILURE" in refused.stderr, refused
         assert wired.gripper("c", "mode").stdout.split()[0] == str(int(codes.Mode.STANDBY))
 
     def test_link_outage_without_supervisor_leaves_the_system_unwired(self, wired):
