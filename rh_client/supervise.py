@@ -121,6 +121,9 @@ def _holds(port, other):
 
 
 class Supervisor:
+    """Looks at the Links every ``interval`` s and makes again those that are gone, until
+    ``stop`` is set."""
+
     def __init__(self, orb, links, interval):
         self.orb, self.links, self.interval = orb, links, interval
         self.components = Components(orb)
@@ -193,16 +196,19 @@ class Supervisor:
         link.wired = True
 
     def wait_for_components(self, paths, timeout):
+        """True once every component answers, False when stopped first; RuntimeError
+        after ``timeout`` s."""
         deadline = time.monotonic() + timeout
         missing = list(paths)
         while missing:
             missing = [p for p in missing if self.components.ports(p) is None]
             if not missing:
-                return
-            if time.monotonic() > deadline or self.stop.is_set():
+                return True
+            if time.monotonic() > deadline:
                 raise RuntimeError("not answering after %.0f s: %s" % (timeout,
                                                                       ", ".join(missing)))
-            time.sleep(0.2)
+            if self.stop.wait(0.2):
+                return False
 
 
 def rtshell(*argv):
@@ -222,7 +228,8 @@ def build_parser():
 
 
 def main(argv=None):
-    """The command; run as such (``argv`` None) it ends in rtc.exit_process (see there)."""
+    """The command; run as such (``argv`` None) it ends in rh_client.orb.exit_process (see
+    there)."""
     status = run(argv)
     if argv is None:
         exit_process(status)
@@ -246,14 +253,14 @@ def run(argv=None):
     links = links_of(profile)
     naming = next(iter(paths.values())).partition("/")[0] if paths else DEFAULT_NAMING
     orb = get_orb(["-ORBclientCallTimeOutPeriod", str(CALL_TIMEOUT_MS),
-                          "-ORBclientConnectTimeOutPeriod", str(CALL_TIMEOUT_MS)],
-                         endpoint=endpoint_for(naming))
+                   "-ORBclientConnectTimeOutPeriod", str(CALL_TIMEOUT_MS)],
+                  endpoint=endpoint_for(naming))
     supervisor = Supervisor(orb, links, args.interval)
     previous = signal.signal(signal.SIGTERM, lambda *a: supervisor.stop.set())
     status = 0
     try:
-        if not args.no_start:
-            supervisor.wait_for_components(paths.values(), STARTUP_TIMEOUT)
+        if not args.no_start and supervisor.wait_for_components(paths.values(),
+                                                                STARTUP_TIMEOUT):
             rtshell("rtresurrect", args.profile)
             rtshell("rtstart", args.profile)
         log.info("keeping %d connectors of %s wired", len(links), args.profile)
