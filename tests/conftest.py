@@ -1,8 +1,10 @@
 """Shared fixtures: a real naming service, cleanup of every process a test starts, the ORBs
-of the test process; and the tiers (markers ``pure`` and ``integration``, by directory).
+of the test process, RTSE's observer stubs; and the tiers (markers ``pure`` and
+``integration``, by directory).
 
 Nothing here imports omniORB at collection: the pure tier (tests/pure/) runs without it, so
-the helpers that need it (rtsupport, corba_peer, rh_client) are imported in the fixtures.
+the helpers that need it (rtsupport, corba_peer, rtse_client, rh_client) are imported in
+the fixtures.
 """
 import os
 import pathlib
@@ -96,3 +98,12 @@ def module_processes(client_orb):
     started = rtsupport.Processes()
     yield started
     started.stop_all()
+
+
+# ---- the RTSE tests (rtse_client) ------------------------------------------------------------
+
+@pytest.fixture(scope="session")
+def observer_stubs(tmp_path_factory):
+    """OpenRTM's ComponentObserver (stubs, skeletons), generated once by omniidl."""
+    import rtse_client
+    return rtse_client.compile_observer_stubs(tmp_path_factory.mktemp("observer-idl"))

@@ -13,8 +13,9 @@ import pytest
 
 import rtsupport
 from rh_client import cli, codes
-from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
+from rh_client.naming import Naming
+from rh_client.ports import find_port
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 OPENRTM1 = {"port.data_type_form": "openrtm1"}
@@ -34,8 +35,8 @@ def launched(naming_service, tmp_path, forms):
     return system
 
 
-def port_props(system, instance, port):
-    ref = rtclib.find_port(rtclib.Naming(rtclib.get_orb(), system.naming).find_component(instance)[1], port)
+def port_props(orb, system, instance, port):
+    ref = find_port(Naming(orb, system.naming).find_component(instance)[1], port)
     profile = ref.get_port_profile()
     return {nv.name: nv.value.value() for nv in profile.properties}, profile
 
@@ -52,20 +53,20 @@ def openrtm10_system(naming_service, tmp_path):
     system.stop()
 
 
-def test_rtcon_wires_all_four_ports_with_10_peers_and_the_grasp_runs(openrtm10_system):
+def test_rtcon_wires_all_four_ports_with_10_peers_and_the_grasp_runs(orb, openrtm10_system):
     system = openrtm10_system
-    assert port_props(system, UNIT, "ThPos")[0]["dataport.data_type"] == TYPE_NAME      # as 1.0
-    assert port_props(system, WRAPPER, "Th")[0]["dataport.data_type"] == TYPE_NAME
-    assert port_props(system, WRAPPER, "ThPos")[0]["dataport.data_type"] == "%s,%s" % (TYPE_NAME, REPO_ID)
+    assert port_props(orb, system, UNIT, "ThPos")[0]["dataport.data_type"] == TYPE_NAME      # as 1.0
+    assert port_props(orb, system, WRAPPER, "Th")[0]["dataport.data_type"] == TYPE_NAME
+    assert port_props(orb, system, WRAPPER, "ThPos")[0]["dataport.data_type"] == "%s,%s" % (TYPE_NAME, REPO_ID)
     for src, sport, dst, dport in rhsystem.LINKS:       # rtcon OUT IN, as users write it
         rtcon(system, src, sport, dst, dport)
     for src, sport, dst, dport in rhsystem.LINKS:
-        _, profile = port_props(system, dst, dport)
+        _, profile = port_props(orb, system, dst, dport)
         (connector,) = profile.connector_profiles
         props = {nv.name: nv.value.value() for nv in connector.properties}
         assert props["dataport.data_type"] == TYPE_NAME, (src, sport)
     system.rtshell("rtact", *[system.path_of(i) for i in (WRAPPER, UNIT, RMRC)])
-    gripper = cli.Gripper(rtclib.get_orb(), system.naming, WRAPPER)
+    gripper = cli.Gripper(orb, system.naming, WRAPPER)
     try:
         rtsupport.wait_until(lambda: gripper.call("get_cond") == codes.Condition.OPEN, 15.0,
                              what="OPEN (ThPos arriving)")
@@ -77,11 +78,12 @@ def test_rtcon_wires_all_four_ports_with_10_peers_and_the_grasp_runs(openrtm10_s
         gripper.close()
 
 
-def test_with_the_setting_a_2x_outport_still_connects_and_without_it_10_is_refused(naming_service, tmp_path):
+def test_with_the_setting_a_2x_outport_still_connects_and_without_it_10_is_refused(orb, naming_service,
+                                                                                   tmp_path):
     """RMRC stand-in as a 2.x peer, RH unit stand-in as a 1.0 peer."""
     system = launched(naming_service, tmp_path, {WRAPPER: OPENRTM1, UNIT: OPENRTM1})
     try:
-        assert port_props(system, RMRC, "JointVel")[0]["dataport.data_type"] == REPO_ID
+        assert port_props(orb, system, RMRC, "JointVel")[0]["dataport.data_type"] == REPO_ID
         rtcon(system, RMRC, "JointVel", WRAPPER, "JointVel")          # 2.x OutPort -> InPort
         rtcon(system, UNIT, "ThPos", WRAPPER, "ThPos")                # 1.0 OutPort -> InPort
         refused = rtcon(system, WRAPPER, "Th", RMRC, "Th", check=False)   # 1.0 name -> 2.x InPort
@@ -97,10 +99,10 @@ def test_with_the_setting_a_2x_outport_still_connects_and_without_it_10_is_refus
         default.stop()
 
 
-def test_an_unknown_form_is_an_error_and_the_default_applies(naming_service, tmp_path):
+def test_an_unknown_form_is_an_error_and_the_default_applies(orb, naming_service, tmp_path):
     system = launched(naming_service, tmp_path, {WRAPPER: {"port.data_type_form": "short"}})
     try:
-        assert port_props(system, WRAPPER, "Th")[0]["dataport.data_type"] == REPO_ID
+        assert port_props(orb, system, WRAPPER, "Th")[0]["dataport.data_type"] == REPO_ID
         assert "port.data_type_form 'short' is not one of repository_id, openrtm1" in \
             system.children[WRAPPER].output()
     finally:

@@ -8,159 +8,32 @@ generated here from its operation) that sees heartbeats and state changes; the s
 system (docs/system.xml) restored the RTSE way; activation through get_owned_contexts()[0].
 
 Components run on rtmlite (rtmlite-rtcd processes, as the demo). The RTSE facts used are
-listed in the docstrings of the helpers below.
+listed in the docstrings of the helpers below and of tests/rtse_client.py (the poll,
+Apply and the observer, shared with test_rtse_openrtm).
 """
 import os
 import signal
-import subprocess
 import sys
-import threading
 import time
-import uuid
 
 import pytest
-from omniORB import CORBA
+from rtctree.rtc import RTC, SDOPackage
 
 import rtsupport
-from rh_client import rtc as rtclib
+from corba_peer import nv, nv_dict
 from rh_client import system as rhsystem
-from rtctree.rtc import RTC, SDOPackage
+from rh_client.naming import Naming
+from rtse_client import Poll, apply, make_observer, rtse_observer_profile
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 INSTANCES = (WRAPPER, UNIT, RMRC)
-PORT_TYPES = {"DataInPort", "DataOutPort", "CorbaPort"}
-ECS_ID = "IDL:omg.org/RTC/ExecutionContextService:1.0"
-OBSERVER_IDL = """
-module OpenRTM {
-  enum StatusKind { COMPONENT_PROFILE, RTC_STATUS, EC_STATUS, PORT_PROFILE, CONFIGURATION,
-                    HEARTBEAT, STATUS_KIND_NUM };
-  interface ComponentObserver { oneway void update_status(in StatusKind status_kind, in string hint); };
-};
-"""
-HIDDEN_SETS = ("__widget__", "__type__", "__constraints__")
 SYSTEM_XML = os.path.join(rtsupport.REPO, "docs", "system.xml")
-
-
-def nv(name, value):
-    return SDOPackage.NameValue(name, value if isinstance(value, CORBA.Any) else CORBA.Any(CORBA.TC_string, value))
-
-
-def nv_dict(nvlist):
-    return {x.name: x.value.value() for x in nvlist}
-
-
-# ---- the poll ------------------------------------------------------------------------------
-
-class Poll(threading.Thread):
-    """RTSE's poll of one diagram (SystemDiagramImpl): per component _non_existent,
-    get_component_profile (port types from port_profiles), owned/participating ECs and
-    their handles, per owned EC _is_a(ExecutionContextService), get_profile, is_running,
-    get_component_state; configuration sets and the active set; owned organizations."""
-
-    def __init__(self, components, rate=20.0):
-        super().__init__(daemon=True, name="rtse-poll")
-        self.components = components
-        self.period = 1.0 / rate
-        self.errors = []
-        self.rounds = 0
-        self._halt = threading.Event()
-
-    def poll_one(self, name, rtc):
-        if rtc._non_existent():
-            raise AssertionError("%s does not exist" % name)
-        profile = rtc.get_component_profile()
-        for port in profile.port_profiles:
-            kind = nv_dict(port.properties).get("port.port_type")
-            if kind not in PORT_TYPES:
-                raise AssertionError("%s: port %s has port_type %r" % (name, port.name, kind))
-        owned, others = rtc.get_owned_contexts(), rtc.get_participating_contexts()
-        for ec in owned + others:
-            rtc.get_context_handle(ec)
-        for ec in owned:
-            if not ec._is_a(ECS_ID):
-                raise AssertionError("%s: owned EC is not an ExecutionContextService" % name)
-            ec._narrow(RTC.ExecutionContextService).get_profile()
-            ec.is_running()
-            ec.get_component_state(rtc)
-        for ec in others:
-            ec.get_component_state(rtc)
-        conf = rtc.get_configuration()
-        conf.get_configuration_sets()
-        conf.get_active_configuration_set()
-        orgs = rtc.get_owned_organizations()
-        if orgs:
-            orgs[0].get_members()
-
-    def run(self):
-        while not self._halt.wait(self.period):
-            for name, rtc in self.components.items():
-                try:
-                    self.poll_one(name, rtc)
-                except Exception as err:    # what would drop the component from the diagram
-                    self.errors.append((time.monotonic(), name, repr(err)))
-            self.rounds += 1
-
-    def stop(self):
-        self._halt.set()
-        self.join(10)
-
-    def check(self, since_round=None):
-        """No poll has raised; and at least one more round ran since since_round."""
-        assert self.errors == [], "RTSE would have dropped: %s" % self.errors[:5]
-        if since_round is not None:
-            rtsupport.wait_until(lambda: self.rounds > since_round + 1, 10.0, what="more poll rounds")
-
-
-# ---- the observer -------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def observer_stubs(tmp_path_factory):
-    """OpenRTM's ComponentObserver stubs (its operation, as RTSE implements it), by omniidl."""
-    directory = tmp_path_factory.mktemp("observer-idl")
-    idl = directory / "ComponentObserver_OpenRTM.idl"
-    idl.write_text(OBSERVER_IDL)
-    subprocess.run([os.path.join(rtsupport.BIN, "omniidl"), "-bpython", "-Wbpackage=rtse_stubs",
-                    "-C", str(directory), str(idl)], check=True, capture_output=True)
-    sys.path.insert(0, str(directory))
-    try:
-        import rtse_stubs.OpenRTM as stubs
-        import rtse_stubs.OpenRTM__POA as skeletons
-    finally:
-        sys.path.remove(str(directory))
-    return stubs, skeletons
-
-
-def make_observer(skeletons):
-    class Observer(skeletons.ComponentObserver):
-        """RTSE's CorbaStatusObserverImpl: records every (kind, hint) with its arrival time."""
-
-        def __init__(self):
-            self.events = []
-            self.lock = threading.Lock()
-
-        def update_status(self, status_kind, hint):
-            with self.lock:
-                self.events.append((time.monotonic(), str(status_kind), hint))
-
-        def seen(self, kind, hint=None, since=0.0):
-            with self.lock:
-                return [e for e in self.events if e[0] >= since and e[1] == kind
-                        and (hint is None or e[2] == hint)]
-    return Observer()
-
-
-def rtse_observer_profile(ref):
-    """CorbaStatusObserverImpl's registration."""
-    return SDOPackage.ServiceProfile(str(uuid.uuid4()), "IDL:OpenRTM/ComponentObserver:1.0", [
-        nv("observed_status", "ALL"), nv("heartbeat.enable", "YES"), nv("heartbeat.interval", "1.0"),
-        nv("port_profile.send_event.min_interval", "1.0"),
-        nv("port_profile.receive_event.min_interval", "1.0")], ref)
 
 
 # ---- the system ---------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def rtse(tmp_path_factory, naming_service, observer_stubs):
+def rtse(tmp_path_factory, naming_service, observer_stubs, orb):
     """The demo's three components, started and unwired; the poll running; an RTSE
     observer attached to each."""
     system = rhsystem.System(workdir=str(tmp_path_factory.mktemp("rtse")), naming=naming_service.address,
@@ -169,8 +42,7 @@ def rtse(tmp_path_factory, naming_service, observer_stubs):
     try:
         system.launch()
         system.wait_registered()
-        orb = rtclib.get_orb()
-        naming = rtclib.Naming(orb, system.naming)
+        naming = Naming(orb, system.naming)
         components = {name: naming.find_component(name)[1] for name in INSTANCES}
         poll = Poll(components)
         poll.start()
@@ -263,24 +135,6 @@ def test_drawing_each_connection_from_the_outport_and_from_the_inport(rtse):
     wrapper = rtse["observers"][WRAPPER]
     for hint in ("CONNECT:RH_HandCtrlWrapper0.Th", "DISCONNECT:RH_HandCtrlWrapper0.ThPos"):
         rtsupport.wait_until(lambda: wrapper.seen("PORT_PROFILE", hint), 5.0, what=hint)
-
-
-def apply(conf, sets, active):
-    """ConfigurationView's Apply: every set (visible sorted by id, then hidden), all its
-    values; add_configuration_set when set_configuration_set_values answers false; then
-    activate. Values are wstring Anys when not printable ASCII (SDOUtil)."""
-    def value(text):
-        if all(32 <= ord(c) < 127 for c in text):
-            return CORBA.Any(CORBA.TC_string, text)
-        return CORBA.Any(CORBA.TC_wstring, text)
-    visible = sorted(s for s in sets if s not in HIDDEN_SETS)
-    hidden = [s for s in HIDDEN_SETS if s in sets]
-    for set_id in visible + hidden:
-        cs = SDOPackage.ConfigurationSet(set_id, "", [SDOPackage.NameValue(k, value(v))
-                                                      for k, v in sets[set_id].items()])
-        if not conf.set_configuration_set_values(cs):
-            assert conf.add_configuration_set(cs) is True
-    assert conf.activate_configuration_set(active) is True
 
 
 def test_apply_with_hidden_sets_wstring_values_and_a_refused_value(rtse):

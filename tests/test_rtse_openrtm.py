@@ -1,6 +1,6 @@
 """Opt-in: RTSystemEditor's calls against RH_HandCtrlWrapper on the real OpenRTM-aist-Python
-(the mixed system of test_openrtm_component: the wrapper on OpenRTM, the stand-ins on
-rtmlite), to document where OpenRTM differs from rtmlite for an RTSE user.
+(openrtm_mixed's system, as in test_openrtm_component: the wrapper on OpenRTM, the
+stand-ins on rtmlite), to document where OpenRTM differs from rtmlite for an RTSE user.
 
 The difference measured: OpenRTM's ``get_active_configuration_set`` raises NotAvailable
 between RTSE's ``set_configuration_set_values`` and ``activate_configuration_set`` (an RTSE
@@ -8,33 +8,37 @@ poll landing there drops the component from the diagram); rtmlite answers the ac
 (tests/test_rtse.py runs the same Apply with the poll on rtmlite). Everything else RTSE's
 poll reads answers on both; both answer false to RTSE's empty probe profile and true to its
 observer registration. Skipped unless an interpreter with OpenRTM_aist is available
-(see test_openrtm_component)."""
+(openrtm_mixed.problem())."""
 import pytest
 from omniORB import CORBA
+from rtctree.rtc import SDOPackage
 
 import rtsupport
-import test_openrtm_component as openrtm
-from rh_client import rtc as rtclib
-from rtctree.rtc import SDOPackage
-from test_rtse import Poll, apply, make_observer, nv_dict, observer_stubs, rtse_observer_profile  # noqa: F401
+from corba_peer import nv_dict
+from openrtm_mixed import problem, start_mixed, stop_mixed
+from rh_client.naming import Naming
+from rtse_client import Poll, apply, make_observer, rtse_observer_profile
+from system_probes import WRAPPER
 
-pytestmark = openrtm.pytestmark
-WRAPPER = openrtm.WRAPPER
+pytestmark = [
+    pytest.mark.openrtm,
+    pytest.mark.skipif(problem() is not None, reason="opt-in test of RTSE's calls on real "
+                       "OpenRTM-aist-Python: %s" % problem()),
+]
 
 
 @pytest.fixture
-def wrapper(naming_service, tmp_path, processes):
-    system = openrtm.start_mixed(naming_service, tmp_path, processes)
+def wrapper(orb, naming_service, tmp_path, processes):
+    system = start_mixed(naming_service, tmp_path, processes)
     try:
-        yield rtclib.Naming(rtclib.get_orb(), system.naming).find_component(WRAPPER)[1]
+        yield Naming(orb, system.naming).find_component(WRAPPER)[1]
     finally:
-        openrtm.stop_mixed(system)
+        stop_mixed(system)
 
 
-def test_openrtm_raises_not_available_in_the_apply_window(wrapper, observer_stubs):
+def test_openrtm_raises_not_available_in_the_apply_window(orb, wrapper, observer_stubs):
     _, skeletons = observer_stubs
     observer = make_observer(skeletons)
-    orb = rtclib.get_orb()
     orb.resolve_initial_references("RootPOA").activate_object(observer)
     assert wrapper.get_configuration().add_service_profile(SDOPackage.ServiceProfile("", "", [], None)) is False
     # OpenRTM accepts RTSE's registration too (its events are not checked here: in this
