@@ -12,8 +12,7 @@ Real processes, real omniNames, real rtcon/rtact, then a grasp through com_tool_
 import pytest
 
 import rtsupport
-from rh_client import cli, codes
-from rh_client import system as rhsystem
+from rh_client import cli, codes, system as rhsystem
 from rh_client.naming import Naming
 from rh_client.ports import find_port
 

@@ -134,7 +134,7 @@ def test_drawing_each_connection_from_the_outport_and_from_the_inport(rtse):
     poll.check(since_round=start_round)
     wrapper = rtse["observers"][WRAPPER]
     for hint in ("CONNECT:RH_HandCtrlWrapper0.Th", "DISCONNECT:RH_HandCtrlWrapper0.ThPos"):
-        rtsupport.wait_until(lambda: wrapper.seen("PORT_PROFILE", hint), 5.0, what=hint)
+        rtsupport.wait_until(lambda hint=hint: wrapper.seen("PORT_PROFILE", hint), 5.0, what=hint)
 
 
 def test_apply_with_hidden_sets_wstring_values_and_a_refused_value(rtse):
@@ -162,8 +162,10 @@ def test_apply_with_hidden_sets_wstring_values_and_a_refused_value(rtse):
     assert "grip_vel" in err.value.description
     assert nv_dict(conf.get_configuration_set("default").configuration_data)["grip_vel"] == "0.02"
     observer = rtse["observers"][WRAPPER]
-    for hint in ("SET_CONFIG_SET: default", "SET_CONFIG_SET: __widget__", "ADD_CONFIG_SET: __description__", "ACTIVATE_CONFIG_SET: default"):
-        rtsupport.wait_until(lambda: observer.seen("CONFIGURATION", hint), 5.0, what=hint)
+    for hint in ("SET_CONFIG_SET: default", "SET_CONFIG_SET: __widget__",
+                 "ADD_CONFIG_SET: __description__", "ACTIVATE_CONFIG_SET: default"):
+        rtsupport.wait_until(lambda hint=hint: observer.seen("CONFIGURATION", hint), 5.0,
+                             what=hint)
     poll.check(since_round=start_round)
 
 
@@ -234,13 +236,14 @@ def test_restore_the_saved_system_then_activate_through_the_owned_context(rtse):
                                               since=began), 5.0, what="RECEIVE event")
     rtsupport.wait_until(lambda: len(wrapper.seen("HEARTBEAT", "", since=began)) >= 2, 5.0, what="heartbeats")
     sends = wrapper.seen("PORT_PROFILE", "SEND:OutPort:RH_HandCtrlWrapper0.JointGripVel", since=began)
-    assert all(b[0] - a[0] > 0.9 for a, b in zip(sends, sends[1:]))     # min_interval 1.0 s
+    assert all(b[0] - a[0] > 0.9 for a, b in zip(sends, sends[1:], strict=False))     # min_interval 1.0 s
     stopped = time.monotonic()
     for name in INSTANCES:
         rtc = rtcs[name]
         assert rtc.get_owned_contexts()[0].deactivate_component(rtc) == RTC.RTC_OK
     for name in INSTANCES:
-        rtsupport.wait_until(lambda: observers[name].seen("RTC_STATUS", "INACTIVE:0", since=stopped), 5.0,
+        rtsupport.wait_until(lambda name=name: observers[name].seen("RTC_STATUS", "INACTIVE:0",
+                                                                    since=stopped), 5.0,
                              what="INACTIVE:0 from %s" % name)
     poll.check(since_round=start_round)
 
