@@ -3,7 +3,8 @@
 Pure on purpose: no I/O, no CORBA, no clock reads, no logging, nothing of the project
 imported.  The component feeds it one ``step(width, dt)`` per execution cycle and
 forwards the service port's ``gripper_open/close/stop/get_cond/get_mode`` to the methods
-of the same meaning, so every gripper behaviour can be tested without a middleware.
+of the same meaning (and the other interfaces' move to a width to ``move_to``), so every
+gripper behaviour can be tested without a middleware.
 
 Units: the logic is unit-agnostic.  All lengths share one unit (metres by default) and
 velocities are that unit per second; the caller converts.
@@ -26,6 +27,8 @@ Return codes of open/close/stop (the spec only says "0 normal, other abnormal"):
                              invalid configuration
     4 INTERNAL_ERROR         reserved for the component's service boundary (an
                              unexpected exception); never returned here
+    5 INVALID_TARGET         move_to only: the width is not a finite number within
+                             [0, max_width]; nothing moves
 
 Motion rules, per ``step``: a motion ends, in this order of precedence, when the target
 is reached (opening: width >= max_width - tolerance; closing: width <= tolerance), when
@@ -35,6 +38,15 @@ when closing, an obstruction when opening), when no valid width has arrived for
 default a full stroke's time with a margin: max_width / grip_vel * 1.5 + 1 s).  The
 velocity is +/-grip_vel, cut so that the width predicted for the end of the cycle
 (last measured width plus what was commanded since) never passes 0 or max_width.
+A move to a width (``move_to``) is a motion like these: "opening" or "closing" by its
+direction from the measured width, with the same stall, watchdog, timeout and stop rules
+and the same velocity cut, towards the target instead of an end.  A target within
+``tolerance`` of an end is that end (the move is open() or close()).  A target between the
+ends is reached when the width is within ``tolerance`` of it; the motion then ends with
+reason COMPLETED and condition INTERRUPTED: of the spec's codes, the one meaning "at rest
+between open and closed" (the reason tells a reached target from a stop).  A move to
+within ``tolerance`` of the measured width moves nothing (only a hold squeeze ends);
+closing on a held object moves nothing, as close() does.
 After a grasp the mode is standby, yet ``hold_vel`` (default 0) keeps squeezing, as
 the hand has no force sensor; any command or disable() ends that squeeze.  dt is the
 cycle period: the time since the last step and the time the returned velocity will
@@ -115,6 +127,7 @@ class Result(enum.IntEnum):
     STATE_UNKNOWN = 2
     INVALID_CONFIGURATION = 3
     INTERNAL_ERROR = 4
+    INVALID_TARGET = 5
 
 
 class GripperLogicError(Exception):
@@ -241,7 +254,9 @@ class _Event(enum.Enum):
     STOP = "stop"
     ALREADY_OPEN = "open while open"
     ALREADY_CLOSED = "close while closed"
-    REACHED = "target reached"
+    REACHED = "end reached"
+    TARGET_REACHED = "width reached"
+    ALREADY_AT = "move to where it is"
     STALL = "stall"
     TIMEOUT = "timeout"
     WATCHDOG = "no width"
@@ -269,15 +284,18 @@ def _build_transitions() -> types.MappingProxyType:
         (S, E.CLOSE): _Row(C, K.MOVING, None, _Held.CLEAR),
         (S, E.ALREADY_OPEN): _Row(S, K.OPEN, None, _Held.CLEAR),
         (S, E.ALREADY_CLOSED): _Row(S, K.CLOSED, None),
+        (S, E.ALREADY_AT): _Row(S, None, None),
         (S, E.STOP): _Row(S, None, None),
         (S, E.DISABLE): _Row(S, None, None),
         (O, E.OPEN): _Row(O, K.MOVING, None),
         (O, E.CLOSE): _Row(C, K.MOVING, Reason.REVERSED),
         (O, E.REACHED): _Row(S, K.OPEN, Reason.COMPLETED),
+        (O, E.TARGET_REACHED): _Row(S, K.INTERRUPTED, Reason.COMPLETED),
         (O, E.STALL): _Row(S, K.INTERRUPTED, Reason.OBSTRUCTION),
         (C, E.CLOSE): _Row(C, K.MOVING, None),
         (C, E.OPEN): _Row(O, K.MOVING, Reason.REVERSED),
         (C, E.REACHED): _Row(S, K.CLOSED, Reason.COMPLETED),
+        (C, E.TARGET_REACHED): _Row(S, K.INTERRUPTED, Reason.COMPLETED),
         (C, E.STALL): _Row(S, K.CLOSED, Reason.OBJECT_GRASPED, _Held.GRASP),
     }
     for moving in (O, C):
@@ -324,6 +342,7 @@ class GripperLogic:
         self._since_width = 0.0     # time since the last valid width
         self._held_width = 0.0
         self._holding = False       # hold squeeze active
+        self._target = None         # width a move heads for; None: the end of its direction
         self._velocity = 0.0
         self._rejected = 0
         self._elapsed = 0.0         # time the current motion has been commanded: counted
@@ -387,6 +406,35 @@ class GripperLogic:
         """Interrupt a motion; when idle, only ends a hold squeeze."""
         return self._command(_Event.STOP)
 
+    def move_to(self, width: float) -> Result:
+        """Move to ``width`` (0 <= width <= max_width); see the module docstring."""
+        try:
+            width = float(width)
+        except (TypeError, ValueError):
+            width = math.nan
+        with self._lock:
+            if not self._enabled:
+                return Result.NOT_ACTIVE
+            cfg = self._config
+            if not (math.isfinite(width) and 0.0 <= width <= cfg.max_width):
+                return Result.INVALID_TARGET
+            if self._condition is Condition.UNKNOWN:
+                return Result.STATE_UNKNOWN
+            end = _condition_from_width(width, cfg)
+            if end is Condition.OPEN:
+                event, target = _Event.OPEN, None
+            elif end is Condition.CLOSED:
+                event, target = _Event.CLOSE, None
+            elif abs(width - self._width) > cfg.tolerance:
+                event, target = (_Event.OPEN if width > self._width else _Event.CLOSE), width
+            elif self._mode is Mode.STANDBY:
+                event, target = _Event.ALREADY_AT, None
+            else:   # there already: the current motion ends at the next step, as reached
+                event, target = (_Event.OPEN if self._mode is Mode.OPENING
+                                 else _Event.CLOSE), width
+            self._start(event, target)
+            return Result.OK
+
     def get_cond(self) -> int:
         with self._lock:
             return int(self._condition) if self._enabled else ERROR
@@ -434,10 +482,16 @@ class GripperLogic:
                 return Result.NOT_ACTIVE
             if self._condition is Condition.UNKNOWN and event is not _Event.STOP:
                 return Result.STATE_UNKNOWN
-            if self._mode is Mode.STANDBY:
-                event = self._already_there(event)
-            self._fire(event)
+            self._start(event, None)
             return Result.OK
+
+    def _start(self, event: _Event, target: float | None) -> None:
+        """Fire a command's event; a motion it starts or continues heads for ``target``."""
+        if self._mode is Mode.STANDBY:
+            event = self._already_there(event)
+        if event in (_Event.OPEN, _Event.CLOSE):
+            self._target = target
+        self._fire(event)
 
     def _already_there(self, event: _Event) -> _Event:
         """Turn open/close into "already there" when it would move nothing.
@@ -487,9 +541,14 @@ class GripperLogic:
         """The event ending the current motion this cycle, if any (in precedence order)."""
         cfg = self._config
         opening = self._mode is Mode.OPENING
-        target = Condition.OPEN if opening else Condition.CLOSED
-        if _condition_from_width(self._width, cfg) is target:
+        end = Condition.OPEN if opening else Condition.CLOSED
+        if _condition_from_width(self._width, cfg) is end:
             return _Event.REACHED
+        if self._target is not None:
+            goal = self._goal(cfg)
+            if (self._width >= goal - cfg.tolerance if opening
+                    else self._width <= goal + cfg.tolerance):
+                return _Event.TARGET_REACHED
         if measured and self._stalled(opening, cfg):
             return _Event.STALL
         if self._since_width >= cfg.width_timeout:
@@ -507,12 +566,18 @@ class GripperLogic:
             return False
         return self._elapsed - self._stall_since >= cfg.stall_time
 
+    def _goal(self, cfg: GripperConfig) -> float:
+        """The width the current motion heads for (a target beyond max_width: max_width)."""
+        if self._mode is Mode.OPENING:
+            return cfg.max_width if self._target is None else min(self._target, cfg.max_width)
+        return 0.0 if self._target is None else self._target
+
     def _command_velocity(self, dt: float) -> float:
         cfg = self._config
         if self._mode is Mode.OPENING:
-            return _limited(cfg.grip_vel, cfg.max_width - self._estimate, dt)
+            return _limited(cfg.grip_vel, self._goal(cfg) - self._estimate, dt)
         if self._mode is Mode.CLOSING:
-            return 0.0 - _limited(cfg.grip_vel, self._estimate, dt)
+            return 0.0 - _limited(cfg.grip_vel, self._estimate - self._goal(cfg), dt)
         if self._holding:
             return 0.0 - _limited(cfg.hold_vel, self._estimate, dt)
         return 0.0

@@ -72,7 +72,8 @@ def test_result_codes_are_named_distinct_and_only_ok_is_zero():
     assert Result.OK == 0
     non_zero = [r for r in Result if r is not Result.OK]
     assert {r.name for r in non_zero} == {"NOT_ACTIVE", "STATE_UNKNOWN",
-                                          "INVALID_CONFIGURATION", "INTERNAL_ERROR"}
+                                          "INVALID_CONFIGURATION", "INTERNAL_ERROR",
+                                          "INVALID_TARGET"}
     assert all(r != 0 for r in non_zero)
     assert len({int(r) for r in Result}) == len(Result)
 
