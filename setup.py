@@ -1,8 +1,12 @@
 """Packaging for RH_HandCtrlWrapper.
 
-The com_tool_ctrl stubs are generated from idl/ComToolCtrl.idl by omniidl during
-the build (never kept by hand), into the package ``rh_idl``.
+The service stubs are generated from the project's IDL files (idl/) by omniidl during
+the build (never kept by hand), into the package ``rh_idl``. Types that rtctree-aist
+already ships with its stubs (OpenRTM's BasicDataType, ExtendedDataTypes and
+InterfaceDataTypes: RTC::Time, RTC::GripperGeometry, RTC::GripperState, ...) are
+included from rtctree's idl directory and used from ``rtctree.rtc``, not declared again.
 """
+import importlib.util
 import os
 
 from setuptools import setup
@@ -10,19 +14,33 @@ from setuptools.command.build_py import build_py
 from setuptools.command.egg_info import egg_info
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
-IDL_FILE = os.path.join("idl", "ComToolCtrl.idl")
+IDL_FILES = [os.path.join("idl", name) for name in (
+    "ComToolCtrl.idl", "Gripper.idl", "ManipulatorCommonInterface_DataTypes.idl",
+    "ManipulatorCommonInterface_Middle.idl")]
 STUB_PACKAGE = "rh_idl"
+STUB_MODULES = ("_GlobalIDL", "RTC", "JARA_ARM")   # one package (and its __POA) per IDL module
+RTCTREE_IDL = ("BasicDataType", "ExtendedDataTypes", "InterfaceDataTypes")
+
+
+def rtctree_idl_dir():
+    """rtctree-aist's directory of OpenRTM IDL files (its stubs are rtctree.rtc)."""
+    spec = importlib.util.find_spec("rtctree")
+    if spec is None or not spec.submodule_search_locations:
+        raise RuntimeError("rtctree-aist is needed to build the IDL stubs")
+    return os.path.join(list(spec.submodule_search_locations)[0], "data", "idl")
 
 
 def generate_stubs(target_dir):
-    """Run omniidl's Python back end on the project IDL into target_dir/rh_idl."""
+    """Run omniidl's Python back end on each project IDL file into target_dir/rh_idl."""
     from omniidl import main as omniidl_main
 
-    status = omniidl_main.main(
-        ["omniidl", "-bpython", "-Wbpackage=" + STUB_PACKAGE, "-C", target_dir,
-         os.path.join(ROOT, IDL_FILE)])
-    if status:
-        raise RuntimeError("omniidl failed on %s (exit %s)" % (IDL_FILE, status))
+    options = ["-bpython", "-Wbpackage=" + STUB_PACKAGE, "-C", target_dir,
+               "-I" + os.path.join(ROOT, "idl"), "-I" + rtctree_idl_dir()]
+    options += ["-Wbextern=%s:rtctree.rtc" % name for name in RTCTREE_IDL]
+    for idl_file in IDL_FILES:
+        status = omniidl_main.main(["omniidl"] + options + [os.path.join(ROOT, idl_file)])
+        if status:
+            raise RuntimeError("omniidl failed on %s (exit %s)" % (idl_file, status))
 
 
 class BuildPyWithStubs(build_py):
@@ -48,10 +66,11 @@ setup(
     python_requires=">=3.10",
     py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
                 "rh_parameters", "rh_unit"],
-    packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE,
-              STUB_PACKAGE + "._GlobalIDL", STUB_PACKAGE + "._GlobalIDL__POA"],
+    packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE] + [
+        "%s.%s%s" % (STUB_PACKAGE, module, poa) for module in STUB_MODULES
+        for poa in ("", "__POA")],
     package_data={"rtmlite": ["README.md"]},
-    data_files=[("share/rh-handctrlwrapper", ["rtc.conf", "RH_HandCtrlWrapper.conf", IDL_FILE])],
+    data_files=[("share/rh-handctrlwrapper", ["rtc.conf", "RH_HandCtrlWrapper.conf"] + IDL_FILES)],
     cmdclass={"build_py": BuildPyWithStubs, "egg_info": EggInfoWithStubs},
     install_requires=[
         "jeteve-omniorb>=4.3.3",
