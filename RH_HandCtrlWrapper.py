@@ -12,11 +12,16 @@ Ports (spec 3.1, all ``RTC::TimedDoubleSeq``; n = ``jointnum``):
                                reason code; on every change and at ``status_rate``
     Service ComRHHandWrap      provider ``com_tool_ctrl`` (instance name ``com_tool_ctrl``)
 
+Beyond the spec, offered as the ``interfaces`` parameter says when the component is created
+(both by default): OpenRTM's ``RTC::Gripper`` on the service port ``Gripper`` with the
+OutPort ``GripperState`` (``RTC::GripperState``, written with GripperStatus), and JARA's
+``ManipulatorCommonInterface_Middle`` on the port of that name (see :mod:`rh_services`).
+
 The gripper itself is :mod:`gripper_logic`; the configuration table is
-:mod:`rh_parameters`; the per-cycle data path is :mod:`rh_data_path`; this file is the
-glue between them and OpenRTM: ports, the service servant, the callbacks, the entry
-points. It runs unchanged on OpenRTM-aist-Python when that is importable and on the
-project's runtime (rtmlite) otherwise (see :mod:`rtmlite.runtime`).
+:mod:`rh_parameters`; the per-cycle data path is :mod:`rh_data_path`; the service
+servants are :mod:`rh_services`; this file is the glue between them and OpenRTM: ports,
+the callbacks, the entry points. It runs unchanged on OpenRTM-aist-Python when that is
+importable and on the project's runtime (rtmlite) otherwise (see :mod:`rtmlite.runtime`).
 
 Every parameter is bound as a string and parsed by :mod:`rh_parameters`, so that a value
 that does not parse or check is refused with a log message and the previous valid value
@@ -29,10 +34,10 @@ import sys
 import time
 
 import gripper_logic as gl
+import rh_services as services
 from rh_data_path import STATUS_FIELDS, DataPath
-from rh_idl import _GlobalIDL__POA
-from rh_parameters import (DEFAULT_RAW, LAYOUT_PARAMS, PARAMETER_NAMES, PARAMETERS,
-                           SettingsError, parse_settings, parse_value, spec_list)
+from rh_parameters import (DEFAULT_RAW, INIT_PARAMS, LAYOUT_PARAMS, PARAMETER_NAMES,
+                           PARAMETERS, SettingsError, parse_settings, parse_value, spec_list)
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RH_HandCtrlWrapper")
@@ -44,6 +49,13 @@ SERVICE_TYPE = "com_tool_ctrl"
 SERVICE_INSTANCE = "com_tool_ctrl"
 """The provider's interface instance name. rtcon pairs service ports by instance name, so
 an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
+GRIPPER_PORT = "Gripper"
+GRIPPER_TYPE = "RTC::Gripper"
+GRIPPER_INSTANCE = "Gripper"
+STATE_PORT = "GripperState"
+MCI_PORT = "ManipulatorCommonInterface_Middle"
+MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
+MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
 
 MAX_READS_PER_CYCLE = 64
 """Bound on samples taken from one InPort per cycle, so a flooding peer cannot stall the
@@ -61,41 +73,6 @@ rh_handctrlwrapper_spec = spec_list([
     "max_instance", "1",
     "language", "Python",
     "lang_type", "SCRIPT"])
-
-
-# --- the service -----------------------------------------------------------------------
-
-class ComToolCtrl(_GlobalIDL__POA.com_tool_ctrl):
-    """The com_tool_ctrl servant: each operation asks the component and returns its code.
-
-    Exceptions stop here (logged once with their traceback): commands answer
-    INTERNAL_ERROR (4), queries -1, as the spec's "abnormal end".
-    """
-
-    def __init__(self, component: "RH_HandCtrlWrapper"):
-        self._component = component
-
-    def _call(self, what: str, failure: int) -> int:
-        try:
-            return int(self._component.service(what))
-        except Exception:
-            log.exception("com_tool_ctrl.%s failed", what)
-            return failure
-
-    def gripper_open(self):
-        return self._call("open", gl.Result.INTERNAL_ERROR)
-
-    def gripper_close(self):
-        return self._call("close", gl.Result.INTERNAL_ERROR)
-
-    def gripper_stop(self):
-        return self._call("stop", gl.Result.INTERNAL_ERROR)
-
-    def get_cond(self):
-        return self._call("cond", gl.ERROR)
-
-    def get_mode(self):
-        return self._call("mode", gl.ERROR)
 
 
 # --- the component ---------------------------------------------------------------------
@@ -129,7 +106,15 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._jgv_out = OpenRTM_aist.OutPort("JointGripVel", self._d_jgv)
         self._status_out = OpenRTM_aist.OutPort("GripperStatus", self._d_status)
         self._service_port = OpenRTM_aist.CorbaPort(SERVICE_PORT)
-        self._service = ComToolCtrl(self)
+        commands = services.Commands(self._logic)
+        self._service = services.ComToolCtrl(commands)
+        self._d_state = RTC.GripperState(RTC.Time(0, 0), RTC.GRIPPER_STATE_UNKNOWN)
+        self._state_out = OpenRTM_aist.OutPort(STATE_PORT, self._d_state)
+        self._gripper_port = OpenRTM_aist.CorbaPort(GRIPPER_PORT)
+        self._gripper_service = services.GripperService(commands, RTC)
+        self._mci_port = OpenRTM_aist.CorbaPort(MCI_PORT)
+        self._mci_service = services.ManipulatorMiddle(commands)
+        self._offered = frozenset()          # the optional interfaces, fixed at creation
         self._outputs_live = False
         self._last_time = 0.0
 
@@ -145,6 +130,16 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self.addOutPort("GripperStatus", self._status_out)
         self._service_port.registerProvider(SERVICE_INSTANCE, SERVICE_TYPE, self._service)
         self.addPort(self._service_port)
+        self._offered = self._take_init_parameters().interfaces
+        if "gripper" in self._offered:
+            self.addOutPort(STATE_PORT, self._state_out)
+            self._gripper_port.registerProvider(GRIPPER_INSTANCE, GRIPPER_TYPE,
+                                                self._gripper_service)
+            self.addPort(self._gripper_port)
+        if "mci" in self._offered:
+            self._mci_port.registerProvider(MCI_INSTANCE, MCI_TYPE, self._mci_service)
+            self.addPort(self._mci_port)
+        log.info("interfaces beside the spec's: %s", ", ".join(sorted(self._offered)) or "none")
         return RTC.RTC_OK
 
     def onActivated(self, ec_id):
@@ -213,8 +208,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
             OpenRTM_aist.setTimestamp(self._d_jgv)
             self._jgv_out.write()
             if path.status_due(now):
-                OpenRTM_aist.setTimestamp(self._d_status)
-                self._status_out.write()
+                self._write_status()
         except Exception:
             log.exception("execution cycle failed; stopping the outputs")
             self._stop_outputs("internal error")
@@ -254,11 +248,32 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
             OpenRTM_aist.setTimestamp(self._d_jgv)
             self._jgv_out.write()
             self._path.fill_status()
-            OpenRTM_aist.setTimestamp(self._d_status)
-            self._status_out.write()
+            self._write_status()
         except Exception:
             log.exception("could not write the stop outputs")
         log.info("%s: gripper stopped, zero velocity sent", why)
+
+    def _write_status(self) -> None:
+        """GripperStatus as the data path filled it, and GripperState beside it if offered."""
+        OpenRTM_aist.setTimestamp(self._d_status)
+        self._status_out.write()
+        if "gripper" in self._offered:
+            self._d_state.status = services.gripper_state(RTC, self._logic.get_cond())
+            OpenRTM_aist.setTimestamp(self._d_state)
+            self._state_out.write()
+
+    def _take_init_parameters(self):
+        """At creation: the init parameters' bound values (a refused one keeps its default);
+        the settings they make."""
+        for name in INIT_PARAMS:
+            raw = str(self._holders[PARAMETER_NAMES.index(name)][0])
+            try:
+                parse_value(name, raw)
+                self._in_force[name] = raw
+            except SettingsError as err:
+                log.error("configuration refused, %s=%s stays in force: %s",
+                          name, self._in_force[name], err)
+        return parse_settings(self._in_force)
 
     def _take_configuration(self, activation: bool) -> bool:
         """Take the bound configuration: every value that parses and checks, with the
@@ -271,6 +286,11 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._seen = [holder[0] for holder in self._holders]
         in_force = self._in_force
         candidate = dict(raw)
+        for name in INIT_PARAMS:
+            if raw[name] != in_force[name] and self._pending.get(name) != raw[name]:
+                log.info("%s=%s applies only when the component is created", name, raw[name])
+            self._pending[name] = raw[name]
+            candidate[name] = in_force[name]
         for name in LAYOUT_PARAMS:
             if not activation:
                 if raw[name] != in_force[name] and self._pending.get(name) != raw[name]:
@@ -318,17 +338,6 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
             if holder[0] != seen[index]:
                 self._take_configuration(activation=False)
                 return
-
-    def service(self, what: str) -> int:
-        """A com_tool_ctrl operation (ORB thread): the logic's code, or the component's."""
-        logic = self._logic
-        if what == "cond":
-            return logic.get_cond()
-        if what == "mode":
-            return logic.get_mode()
-        result = {"open": logic.open, "close": logic.close, "stop": logic.stop}[what]()
-        log.info("gripper_%s -> %d (%s)", what, result, gl.Result(result).name)
-        return result
 
 
 # --- OpenRTM entry points --------------------------------------------------------------

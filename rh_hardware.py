@@ -10,7 +10,8 @@ converts at the port boundary, because the spec says the port lengths "will be c
 to mm".
 
 Assumptions (the spec gives none of these): the joint limits in :data:`RH_JOINTS`, the
-gripper speed limit :data:`GRIPPER_SPEED_LIMIT_M_S`, the limits of joints beyond J6
+gripper speed limit :data:`GRIPPER_SPEED_LIMIT_M_S`, the finger size
+(:data:`GRIPPER_FINGER_LENGTH_M` and the two beside it), the limits of joints beyond J6
 (:func:`joints_for`), the largest arm :data:`MAX_JOINTNUM`, and the bounds of plausible
 port data (:data:`PLAUSIBLE_ANGLE_RAD`, :data:`PLAUSIBLE_JOINT_SPEED_RAD_S`,
 :data:`PLAUSIBLE_WIDTH_MARGIN_M`, see :func:`check_magnitude`, :func:`check_width`).
@@ -24,7 +25,8 @@ from dataclasses import dataclass
 from typing import Sequence
 
 __all__ = [
-    "GRIP_FORCE_N", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
+    "GRIP_FORCE_N", "GRIPPER_FINGER_HEIGHT_M", "GRIPPER_FINGER_LENGTH_M",
+    "GRIPPER_FINGER_THICKNESS_M", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
     "RHHardwareError", "RH_JOINTS", "check_finite", "check_jointnum", "check_length",
@@ -77,6 +79,12 @@ RH_JOINTS: tuple[Joint, ...] = (
 LINK_LENGTHS_MM: tuple[float, ...] = (250.0, 250.0, 200.0, 55.0)
 GRIPPER_MAX_WIDTH_M = 0.07
 GRIP_FORCE_N = 10.0
+# Assumptions (not in the spec, which gives only the stroke): the size of one finger, for
+# RTC::Gripper's GetGeometry. Length along the approach direction, thickness across the
+# opening, height the third direction.
+GRIPPER_FINGER_LENGTH_M = 0.04
+GRIPPER_FINGER_THICKNESS_M = 0.01
+GRIPPER_FINGER_HEIGHT_M = 0.02
 # Assumption (not in the spec): five times the default grip_vel of 0.01 m/s.
 GRIPPER_SPEED_LIMIT_M_S = 0.05
 # Assumption (not in the spec, which only says jointnum >= 1): no arm this component drives

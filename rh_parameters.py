@@ -51,6 +51,22 @@ def _unit(text: str) -> rh.LengthUnit:
     return rh.LengthUnit.parse(text)
 
 
+OPTIONAL_INTERFACES = ("gripper", "mci")
+"""What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle)."""
+
+
+def _interfaces(text: str) -> frozenset:
+    """A comma list of OPTIONAL_INTERFACES; "none" (or nothing) for the spec's ports only."""
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if names == ["none"]:
+        return frozenset()
+    unknown = [name for name in names if name not in OPTIONAL_INTERFACES]
+    if unknown:
+        raise ValueError("unknown interface %s; expected a comma list of %s, or none"
+                         % (", ".join(unknown), ", ".join(OPTIONAL_INTERFACES)))
+    return frozenset(names)
+
+
 @dataclasses.dataclass(frozen=True)
 class Param:
     """One configuration parameter: how it is named, typed, defaulted, checked, documented.
@@ -58,7 +74,8 @@ class Param:
     ``parse`` turns the configuration string into the value or raises ValueError; checks
     between parameters (e.g. max_width against the stroke) are the gripper logic's
     (:meth:`gripper_logic.GripperConfig.validated`). ``applies`` is "live" (taken at the
-    end of the cycle in which it is set) or "activation" (taken at the next activation).
+    end of the cycle in which it is set), "activation" (taken at the next activation) or
+    "init" (taken once, when the component is created: it decides the ports).
     """
 
     name: str
@@ -109,11 +126,17 @@ PARAMETERS: tuple[Param, ...] = (
           "joint velocities older than this (a stale RMRC) are sent as zeros"),
     Param("status_rate", "double", "10.0", "Hz", "0<x", "live", _positive,
           "rate of the periodic GripperStatus write (changes are written at once)"),
+    Param("interfaces", "string", ",".join(OPTIONAL_INTERFACES), "-",
+          "(%s)" % ",".join(OPTIONAL_INTERFACES), "init", _interfaces,
+          "interfaces offered beside the spec's: gripper (RTC::Gripper port Gripper, "
+          "OutPort GripperState), mci (JARA MCI port ManipulatorCommonInterface_Middle); "
+          "none for neither", widget="checkbox"),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 _BY_NAME = {p.name: p for p in PARAMETERS}
 LENGTH_UNIT_PARAMS = tuple(p.name for p in PARAMETERS if p.unit.startswith("length"))
 LAYOUT_PARAMS = tuple(p.name for p in PARAMETERS if p.applies == "activation")
+INIT_PARAMS = tuple(p.name for p in PARAMETERS if p.applies == "init")
 
 
 def spec_list(profile: list[str]) -> list[str]:
@@ -177,6 +200,7 @@ class Settings:
     gripper: gl.GripperConfig
     jointvel_timeout: float
     status_period: float
+    interfaces: frozenset = frozenset(OPTIONAL_INTERFACES)
 
 
 def parse_settings(raw: dict[str, str]) -> Settings:
@@ -198,7 +222,7 @@ def parse_settings(raw: dict[str, str]) -> Settings:
             problem = problem[len(err.field) + 2:]
         raise SettingsError(name, problem) from None
     return Settings(values["jointnum"], unit, gripper, values["jointvel_timeout"],
-                    1.0 / values["status_rate"])
+                    1.0 / values["status_rate"], values["interfaces"])
 
 
 DEFAULT_RAW = {p.name: p.default for p in PARAMETERS}

@@ -65,7 +65,7 @@ setup(
     description="RH_HandCtrlWrapper: gripper open/close velocity RT-Component for the NEDO RH arm",
     python_requires=">=3.10",
     py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
-                "rh_parameters", "rh_unit"],
+                "rh_parameters", "rh_services", "rh_unit"],
     packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE] + [
         "%s.%s%s" % (STUB_PACKAGE, module, poa) for module in STUB_MODULES
         for poa in ("", "__POA")],
