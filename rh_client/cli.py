@@ -4,6 +4,9 @@
 
     open | close | stop  [--wait] [--timeout S]   the service operation; with --wait,
                                                   until the motion has ended
+    close --expect WIDTH [--epsilon E]            close, wait, and check the held width
+    move WIDTH [--wait] [--timeout S]             move to a width (30mm, 3cm, 0.03 = metres),
+                                                  through JARA MCI's moveGripper
     cond | mode                                   print the condition / mode
     watch [--count N] [--duration S]              print each change of GripperStatus
 
@@ -12,17 +15,22 @@ The component is found in the naming service by its instance name, bound either 
 or an rtshell path ``/host:port/...``, works too). The ``com_tool_ctrl`` reference is
 obtained the standard OpenRTM way, by connecting to the service port
 ``ComRHHandWrap`` and taking the IOR it publishes; the connector is released on exit.
-So this also works against the original C++ component.
+So this also works against the original C++ component. ``move`` needs the component's
+``ManipulatorCommonInterface_Middle`` port (not in the spec): moveGripper takes a whole
+percentage of max_width, so the width is rounded to 1 % of max_width (0.7 mm at 70 mm).
 
 Exit status (see :data:`EXIT`): 0 done; 1 the component answered with an error code;
 2 usage; 3 the motion ended without reaching its target (stopped, obstruction, timeout,
 ...); 4 --wait gave up; 5 the component is not active; 6 naming service, component or
-port not found; 7 communication failure.
+port not found; 7 communication failure; 8 ``close --expect``: closed, but the held width
+is not within WIDTH +/- E (no object, or one of another size).
 """
 from __future__ import annotations
 
 import argparse
+import math
 import queue
+import re
 import signal
 import sys
 import threading
@@ -32,19 +40,36 @@ from omniORB import CORBA
 
 from rh_client import codes
 from rh_client import rtc as rtclib
-from rh_idl import _GlobalIDL
+from rh_idl import JARA_ARM, _GlobalIDL
 
 EXIT = {
     "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
-    "not_active": 5, "not_found": 6, "communication": 7,
+    "not_active": 5, "not_found": 6, "communication": 7, "mismatch": 8,
 }
 SERVICE_PORT = "ComRHHandWrap"
 SERVICE_TYPE = "com_tool_ctrl"
 SERVICE_INSTANCE = "com_tool_ctrl"
 STATUS_PORT = "GripperStatus"
+MCI_PORT = "ManipulatorCommonInterface_Middle"
+MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
+MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
+PER_METRE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
+DEFAULT_EPSILON = "5mm"
 DEFAULT_COMPONENT = "RH_HandCtrlWrapper0"
 POLL_INTERVAL = 0.01
 TARGET = {"open": codes.Condition.OPEN, "close": codes.Condition.CLOSED}
+
+
+def length(text):
+    """A length with its unit (``30mm``, ``3cm``, ``0.03m``; none: metres) -> metres."""
+    match = re.fullmatch(r"\s*([-+0-9.eE]+)\s*(mm|cm|m)?\s*", text)
+    try:
+        value = float(match.group(1)) / PER_METRE[match.group(2) or "m"]
+    except (AttributeError, ValueError):
+        raise argparse.ArgumentTypeError("%r is not a length (e.g. 30mm, 3cm, 0.03)" % text)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError("%r: a length must be finite and >= 0" % text)
+    return value
 
 
 class CommandFailed(Exception):
@@ -87,6 +112,22 @@ class Gripper:
         if self.service is None:
             self.connection.close()
             raise CommandFailed(EXIT["not_found"], "%s publishes no com_tool_ctrl" % port)
+        self._mci_connection = None
+
+    def mci(self):
+        """The component's JARA MCI (Middle) provider, connected on first use."""
+        if self._mci_connection is None:
+            try:
+                port = rtclib.find_port(self.rtc, MCI_PORT)
+                self._mci_connection, obj = rtclib.connect_service(
+                    self.orb, port, MCI_TYPE, MCI_INSTANCE, name="rh_gripper_mci")
+            except rtclib.NotActiveError as err:
+                raise CommandFailed(EXIT["not_active"], str(err)) from None
+            except rtclib.RTCError as err:
+                raise CommandFailed(EXIT["not_found"], "%s (move needs the component's JARA "
+                                    "MCI port): %s" % (MCI_PORT, err)) from None
+            self._mci = obj._narrow(JARA_ARM.ManipulatorCommonInterface_Middle)
+        return self._mci
 
     def call(self, operation):
         """Invoke an operation of com_tool_ctrl; its return value."""
@@ -112,6 +153,8 @@ class Gripper:
             return "m"
 
     def close(self):
+        if self._mci_connection is not None:
+            self._mci_connection.close()
         self.connection.close()
 
 
@@ -139,12 +182,16 @@ def format_status(sample, unit):
 
 
 def _command(gripper, args, out):
-    operation = "gripper_" + args.command
-    result = gripper.call(operation)
-    print("%s -> %d %s" % (operation, result, codes.result_name(result)), file=out)
-    if result != codes.Result.OK:
-        return EXIT["refused"]
-    if not args.wait:
+    if args.command == "move":
+        if not _move(gripper, args, out):
+            return EXIT["refused"]
+    else:
+        operation = "gripper_" + args.command
+        result = gripper.call(operation)
+        print("%s -> %d %s" % (operation, result, codes.result_name(result)), file=out)
+        if result != codes.Result.OK:
+            return EXIT["refused"]
+    if not (args.wait or getattr(args, "expect", None) is not None):
         return EXIT["ok"]
     port = gripper.status_port()
     feed = StatusFeed(gripper.orb, port) if port is not None else None
@@ -153,6 +200,43 @@ def _command(gripper, args, out):
     finally:
         if feed is not None:
             feed.close()
+
+
+def _move(gripper, args, out):
+    """moveGripper to args.width (the nearest whole percent of max_width); True if OK."""
+    unit = gripper.length_unit()
+    try:
+        conf = gripper.rtc.get_configuration().get_active_configuration_set()
+        max_width = float(rtclib.nv_dict(conf.configuration_data)["max_width"])
+        max_width /= PER_METRE.get(unit, 1.0)
+    except (CORBA.Exception, KeyError, ValueError) as err:
+        raise CommandFailed(EXIT["communication"], "cannot read max_width: %s" % err) from None
+    ratio = int(round(args.width / max_width * 100.0))
+    try:
+        answer = gripper.mci().moveGripper(ratio)
+    except CORBA.Exception as err:
+        raise _failure(err, "moveGripper") from None
+    print("moveGripper(%d) -> %d (%s), %d %% of max_width %.4g mm = %.4g mm" % (
+        ratio, answer.id, answer.comment, ratio, max_width * 1000.0, max_width * ratio * 10.0),
+        file=out)
+    return answer.id == JARA_ARM.OK
+
+
+def _verdict(args, cond, final, unit):
+    """The exit status of a motion waited for, from its end condition and final status."""
+    if args.command == "move":
+        done = final is None or int(final[4]) == codes.Reason.COMPLETED
+        return EXIT["ok"] if done else EXIT["interrupted"]
+    target = TARGET.get(args.command)
+    if target is not None and cond != target:
+        return EXIT["interrupted"]
+    if getattr(args, "expect", None) is None:
+        return EXIT["ok"]
+    if final is None:
+        return EXIT["mismatch"]
+    width, held = final[2:4]
+    held_m = (held or width) / PER_METRE.get(unit, 1.0)
+    return EXIT["ok"] if abs(held_m - args.expect) <= args.epsilon else EXIT["mismatch"]
 
 
 def _wait(gripper, args, feed, out):
@@ -173,30 +257,34 @@ def _wait(gripper, args, feed, out):
         time.sleep(POLL_INTERVAL)
     elapsed = time.monotonic() - start
     cond = gripper.call("get_cond")
+    unit = gripper.length_unit()
+    final = _final_status(feed) if feed is not None else None
     detail = ""
-    if feed is not None:
-        detail = _final_status(feed, gripper.length_unit())
+    if final is not None:
+        width, held, reason = final[2:5]
+        detail = " (%s, width %.4g %s" % (codes.reason_name(reason), width, unit)
+        if held:
+            detail += ", holding an object of %.4g %s" % (held, unit)
+        detail += ")"
     print("%s after %.2f s%s" % (codes.condition_name(cond), elapsed, detail), file=out)
-    target = TARGET.get(args.command)
-    if target is None or cond == target:
-        return EXIT["ok"]
-    return EXIT["interrupted"]
+    status = _verdict(args, cond, final, unit)
+    if status == EXIT["mismatch"]:
+        print("expected %.4g m +/- %.4g m: %s" % (
+            args.expect, args.epsilon, "no GripperStatus sample to check" if final is None
+            else "the fingers ended outside it"), file=out)
+    return status
 
 
-def _final_status(feed, unit, patience=0.5):
-    """", reason ..., width ..." from the first STANDBY status sample, or "" if none."""
+def _final_status(feed, patience=0.5):
+    """The values of the first STANDBY status sample, or None if none came in time."""
     deadline = time.monotonic() + patience
     while True:
         try:
             sample = feed.samples.get(timeout=max(0.0, deadline - time.monotonic()))
         except queue.Empty:
-            return ""
+            return None
         if len(sample.data) >= 5 and int(sample.data[0]) == codes.Mode.STANDBY:
-            width, held, reason = sample.data[2:5]
-            text = " (%s, width %.4g %s" % (codes.reason_name(reason), width, unit)
-            if held:
-                text += ", holding an object of %.4g %s" % (held, unit)
-            return text + ")"
+            return list(sample.data)
 
 
 def _query(gripper, args, out):
@@ -244,7 +332,8 @@ def build_parser():
         "through RH_HandCtrlWrapper's com_tool_ctrl service.",
         epilog="Exit status: 0 done, 1 error code from the component, 2 usage, 3 motion "
         "ended without reaching its target, 4 --wait timed out, 5 component not active, "
-        "6 not found, 7 communication failure.")
+        "6 not found, 7 communication failure, 8 close --expect: held width not within "
+        "WIDTH +/- E.")
     parser.add_argument("--naming", "-n", default=rtclib.DEFAULT_NAMING, metavar="HOST:PORT",
                         help="naming service (default %(default)s)")
     parser.add_argument("--component", "-c", default=DEFAULT_COMPONENT, metavar="NAME",
@@ -253,12 +342,21 @@ def build_parser():
     parser.add_argument("--instance", default=SERVICE_INSTANCE,
                         help="provider instance name (default %(default)s)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    commands = {}
     for name, text in (("open", "open the gripper"), ("close", "close the gripper"),
-                       ("stop", "stop the gripper's motion")):
-        cmd = sub.add_parser(name, help=text)
+                       ("stop", "stop the gripper's motion"),
+                       ("move", "move to a width (JARA MCI moveGripper)")):
+        cmd = commands[name] = sub.add_parser(name, help=text)
+        if name == "move":
+            cmd.add_argument("width", type=length, help="30mm, 3cm, 0.03m or 0.03 (metres)")
         cmd.add_argument("--wait", action="store_true", help="wait until the motion has ended")
         cmd.add_argument("--timeout", type=float, default=30.0,
                          help="seconds --wait waits at most (default %(default)s)")
+    commands["close"].add_argument(
+        "--expect", type=length, metavar="WIDTH", help="wait, then exit 0 only if the held "
+        "width is within WIDTH +/- epsilon (else 8)")
+    commands["close"].add_argument("--epsilon", type=length, default=length(DEFAULT_EPSILON),
+                                   metavar="E", help="for --expect (default %s)" % DEFAULT_EPSILON)
     sub.add_parser("cond", help="print the condition (0 closed, 1 open, 2 moving, "
                    "3 interrupted, -1 abnormal)")
     sub.add_parser("mode", help="print the mode (0 standby, 1 opening, 2 closing, -1 abnormal)")
@@ -303,7 +401,7 @@ def run(argv=None, orb=None, out=None):
     try:
         orb = orb or rtclib.get_orb()
         gripper = Gripper(orb, args.naming, args.component, args.port, args.instance)
-        if args.command in ("open", "close", "stop"):
+        if args.command in ("open", "close", "stop", "move"):
             return _command(gripper, args, out)
         if args.command in ("cond", "mode"):
             return _query(gripper, args, out)
@@ -313,7 +411,7 @@ def run(argv=None, orb=None, out=None):
         return err.status
     except KeyboardInterrupt:
         print("rh-gripper: interrupted", file=sys.stderr)
-        return EXIT["interrupted"] if args.command in TARGET else EXIT["ok"]
+        return EXIT["interrupted"] if args.command in ("open", "close", "move") else EXIT["ok"]
     finally:
         if gripper is not None:
             gripper.close()
