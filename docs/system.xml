@@ -6,7 +6,10 @@
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="Th" rtsExt:visible="true"/>
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="JointGripVel" rtsExt:visible="true"/>
         <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="GripperStatus" rtsExt:visible="true"/>
+        <rts:DataPorts xsi:type="rtsExt:dataport_ext" rts:name="GripperState" rtsExt:visible="true"/>
         <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="ComRHHandWrap"/>
+        <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="Gripper"/>
+        <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="ManipulatorCommonInterface_Middle"/>
         <rts:ConfigurationSets rts:id="default">
             <rts:ConfigurationData rts:name="jointvel_timeout" rts:data="0.5"/>
             <rts:ConfigurationData rts:name="width_timeout" rts:data="0.5"/>

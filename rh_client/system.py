@@ -77,8 +77,9 @@ def members(object_width=0.03, pattern="sine", overrides=None):
     ``overrides``: {instance: {parameter: value}} on top."""
     group = [
         Member("RH_HandCtrlWrapper", "RH_HandCtrlWrapper", "Manipulator", WRAPPER,
-               ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus"],
-               ["ComRHHandWrap"], conf_file="RH_HandCtrlWrapper.conf",
+               ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus", "GripperState"],
+               ["ComRHHandWrap", "Gripper", "ManipulatorCommonInterface_Middle"],
+               conf_file="RH_HandCtrlWrapper.conf",
                config=TOLERANT[WRAPPER]),
         Member("rh_sim.RHUnitSim", "RHUnitSim", "Simulator", UNIT, ["JointGripVel"], ["ThPos"],
                config=dict(TOLERANT[UNIT], object_width=repr(object_width), width="0.07")),
