@@ -6,22 +6,11 @@ import dataclasses
 import math
 
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, given, strategies as st
 
-from gripper_logic import (
-    ConfigError,
-    Condition,
-    GripperConfig,
-    GripperLogic,
-    Mode,
-    Reason,
-    Result,
-)
-
-DT = 0.001
-CFG = GripperConfig()
-TOL = CFG.tolerance
-EPS = 1e-12
+from gripper_logic import Condition, GripperLogic, Mode, Reason, Result
+from test_gripper_logic import CFG, DT, TOL, run, started
+from test_gripper_logic_properties import EPS, SETTINGS, configs
 
 
 class Fingers:
@@ -38,25 +27,6 @@ class Fingers:
     def move(self, velocity: float, dt: float) -> None:
         self.width = min(self.upper, max(self.lower, self.width + self.speed * velocity * dt))
         self.extremes = [min(self.extremes[0], self.width), max(self.extremes[1], self.width)]
-
-
-def started(width: float, config: GripperConfig = CFG) -> GripperLogic:
-    logic = GripperLogic(config)
-    logic.enable()
-    logic.step(width, DT)
-    return logic
-
-
-def run(logic: GripperLogic, fingers: Fingers, max_steps: int = 100_000) -> list[float]:
-    """Step until the motion ends; the velocities commanded."""
-    velocities = []
-    for _ in range(max_steps):
-        v = logic.step(fingers.width, DT)
-        velocities.append(v)
-        fingers.move(v, DT)
-        if logic.get_mode() == Mode.STANDBY:
-            return velocities
-    raise AssertionError(f"the move did not end within {max_steps} steps: {logic.status()}")
 
 
 # --- reaching a width -----------------------------------------------------------------
@@ -318,33 +288,6 @@ def test_a_move_needs_an_active_logic_and_a_known_width():
 
 
 # --- properties -----------------------------------------------------------------------
-
-SETTINGS = settings(max_examples=150, deadline=None, database=None)
-
-
-@st.composite
-def configs(draw) -> GripperConfig:
-    """Valid configurations; the times scale with the stroke so that all events happen."""
-    limit = draw(st.floats(0.01, 0.2))
-    max_width = draw(st.floats(0.005, 1.0)) * limit
-    grip_vel = draw(st.floats(0.001, 0.1))
-    stroke = max_width / grip_vel
-    stall_time = draw(st.floats(0.01, 0.3)) * stroke
-    try:
-        return GripperConfig(
-            max_width=max_width, grip_vel=grip_vel,
-            tolerance=draw(st.floats(0.001, 0.4)) * max_width,
-            stall_distance=draw(st.floats(0.01, 0.5)) * grip_vel * stall_time,
-            stall_time=stall_time,
-            motion_timeout=draw(st.sampled_from([0.0, 1.1, 3.0])) * stroke,
-            hold_vel=draw(st.floats(0.0, 1.0)) * grip_vel,
-            width_timeout=draw(st.floats(0.005, 0.3)) * stroke,
-            max_width_limit=limit,
-        ).validated()
-    except ConfigError:
-        assume(False)
-        raise  # unreachable: assume(False) aborts the example
-
 
 @SETTINGS
 @given(cfg=configs(), start=st.floats(0.0, 1.0), where=st.floats(0.0, 1.0),
