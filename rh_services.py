@@ -23,10 +23,6 @@ from rh_idl import JARA_ARM, JARA_ARM__POA, RTC__POA, _GlobalIDL__POA
 
 log = logging.getLogger("RH_HandCtrlWrapper")   # the component's logger: its messages
 
-INTERFACES = ("gripper", "mci")
-"""The optional interfaces, as the ``interfaces`` parameter names them."""
-
-
 class Commands:
     """The gripper commands the servants give, logged; ``move`` takes metres."""
 
