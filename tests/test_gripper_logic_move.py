@@ -327,6 +327,8 @@ def test_a_closing_move_grasps_an_object_in_its_way_or_stops_above_it(cfg, face,
     face, target = face * cfg.max_width, goal * cfg.max_width
     assume(target < cfg.max_width - 2 * cfg.tolerance)
     assume(abs(target - face) > 2 * cfg.tolerance)   # clearly one side of the object
+    # the travel to the object and a stall window fit in the motion timeout (else TIMEOUT)
+    assume((cfg.max_width - face) / cfg.grip_vel + 2 * cfg.stall_time < cfg.effective_timeout())
     width = cfg.max_width
     logic = GripperLogic(cfg)
     logic.enable()
