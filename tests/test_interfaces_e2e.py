@@ -296,6 +296,9 @@ def test_the_interfaces_parameter_picks_the_ports(orb, naming_service, tmp_path,
     system = start(naming_service, tmp_path, interfaces)
     try:
         assert port_names(orb, system) == sorted(SPEC_PORTS + extra)
+        if MCI[0] not in extra:
+            status, output = rh_gripper(system, "move", "35mm")
+            assert status == cli.EXIT["not_found"], output
         gripper = service(orb, system)        # the spec's service, unchanged
         try:
             assert gripper.call("gripper_close") == codes.Result.OK

@@ -19,7 +19,8 @@ RATE = 2000.0          # Hz: fast cycles; the logic is rate-independent
 CYCLES = 1000
 ERROR_EVERY = 10       # every 10th cycle ends in ERROR and a reset instead of a deactivation
 ZERO = [0.0] * (N + 1)
-PORTS = ("JointVel", "ThPos", "Th", "JointGripVel", "GripperStatus", "ComRHHandWrap")
+PORTS = ("JointVel", "ThPos", "Th", "JointGripVel", "GripperStatus", "ComRHHandWrap",
+         "GripperState", "Gripper", "ManipulatorCommonInterface_Middle")   # all interfaces
 
 
 @pytest.fixture(scope="module")
