@@ -21,42 +21,7 @@ from gripper_logic import (
     Reason,
     Result,
 )
-
-DT = 0.001
-CFG = GripperConfig()
-TOL = CFG.tolerance
-
-
-class Plant:
-    """Fingers that follow the commanded velocity, stopped by faces at lower and upper."""
-
-    def __init__(self, width: float, lower: float = 0.0, upper: float = CFG.max_width) -> None:
-        self.width = width
-        self.lower = lower
-        self.upper = upper
-
-    def move(self, velocity: float, dt: float) -> None:
-        self.width = min(self.upper, max(self.lower, self.width + velocity * dt))
-
-
-def started(width: float, config: GripperConfig = CFG) -> GripperLogic:
-    """An enabled logic that has seen ``width`` once."""
-    logic = GripperLogic(config)
-    logic.enable()
-    assert logic.step(width, DT) == 0.0
-    return logic
-
-
-def run(logic: GripperLogic, plant: Plant, max_steps: int = 100_000, dt: float = DT) -> list[float]:
-    """Step logic and plant until the motion ends; return the commanded velocities."""
-    velocities = []
-    for _ in range(max_steps):
-        v = logic.step(plant.width, dt)
-        velocities.append(v)
-        plant.move(v, dt)
-        if logic.get_mode() == Mode.STANDBY:
-            return velocities
-    raise AssertionError(f"motion did not end within {max_steps} steps: {logic.status()}")
+from logic_cases import CFG, DT, TOL, Plant, run, started
 
 
 # --- codes --------------------------------------------------------------------------
@@ -72,7 +37,8 @@ def test_result_codes_are_named_distinct_and_only_ok_is_zero():
     assert Result.OK == 0
     non_zero = [r for r in Result if r is not Result.OK]
     assert {r.name for r in non_zero} == {"NOT_ACTIVE", "STATE_UNKNOWN",
-                                          "INVALID_CONFIGURATION", "INTERNAL_ERROR"}
+                                          "INVALID_CONFIGURATION", "INTERNAL_ERROR",
+                                          "INVALID_TARGET"}
     assert all(r != 0 for r in non_zero)
     assert len({int(r) for r in Result}) == len(Result)
 
