@@ -69,6 +69,7 @@ setup(
             "rh-gripper = rh_client.cli:main",
             "rh-supervise = rh_client.supervise:main",
             "rh-demo = rh_client.demo:main",
+            "rh-port = rh_client.porttool:main",
         ],
     },
 )

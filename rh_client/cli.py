@@ -27,19 +27,16 @@ port not found; 7 communication failure; 8 watch received no GripperStatus for
 from __future__ import annotations
 
 import argparse
-import queue
-import signal
 import sys
-import threading
 import time
 
 from omniORB import CORBA
 
-from rh_client import codes
+from rh_client import codes, interrupts, portio
 from rh_client.errors import ConnectError, NotActiveError, NotFoundError, describe, is_not_active
 from rh_client.naming import DEFAULT_NAMING, Naming, split_rtshell_path
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
-from rh_client.ports import Tap, connect_service, find_port, nv_dict
+from rh_client.ports import connect_service, find_port, nv_dict
 from rh_idl import _GlobalIDL
 
 EXIT = {
@@ -127,15 +124,9 @@ class Gripper:
         self.connection.close()
 
 
-class StatusFeed:
-    """GripperStatus samples, tapped from the component's OutPort, in a queue."""
-
-    def __init__(self, orb, port):
-        self.samples = queue.Queue()
-        self.tap = Tap(orb, port, self.samples.put, name="rh_gripper_status")
-
-    def close(self):
-        self.tap.close()
+def status_reader(orb, port):
+    """GripperStatus samples as they arrive (a portio.Reader; close it after)."""
+    return portio.Reader(orb, [portio.PortRef(port)], name="rh_gripper_status")
 
 
 def format_status(sample, unit):
@@ -159,7 +150,7 @@ def _command(gripper, args, out):
     if not args.wait:
         return EXIT["ok"]
     port = gripper.status_port()
-    feed = StatusFeed(gripper.orb, port) if port is not None else None
+    feed = status_reader(gripper.orb, port) if port is not None else None
     try:
         return _wait(gripper, args, feed, out)
     finally:
@@ -197,18 +188,15 @@ def _wait(gripper, args, feed, out):
 
 def _final_status(feed, unit, patience=0.5):
     """", reason ..., width ..." from the first STANDBY status sample, or "" if none."""
-    deadline = time.monotonic() + patience
-    while True:
-        try:
-            sample = feed.samples.get(timeout=max(0.0, deadline - time.monotonic()))
-        except queue.Empty:
-            return ""
-        if len(sample.data) >= 5 and int(sample.data[0]) == codes.Mode.STANDBY:
-            width, held, reason = sample.data[2:5]
+    for sample in feed.samples(duration=patience):
+        data = sample.value.data
+        if len(data) >= 5 and int(data[0]) == codes.Mode.STANDBY:
+            width, held, reason = data[2:5]
             text = " (%s, width %.4g %s" % (codes.reason_name(reason), width, unit)
             if held:
                 text += ", holding an object of %.4g %s" % (held, unit)
             return text + ")"
+    return ""
 
 
 def _query(gripper, args, out):
@@ -235,32 +223,23 @@ def _watch(gripper, args, out):
         raise CommandFailed(EXIT["not_found"], "the component has no %s port" % STATUS_PORT)
     unit = gripper.length_unit()
     patience = silence_limit(gripper.parameter("status_rate", ""))
-    feed = StatusFeed(gripper.orb, port)
+    feed = status_reader(gripper.orb, port)
     print("watching %s:%s (Ctrl-C to stop)" % (gripper.path, STATUS_PORT), file=out, flush=True)
     last, printed = None, 0
-    end = time.monotonic() + args.duration if args.duration else None
-    heard = time.monotonic()
     try:
-        while args.count is None or printed < args.count:
-            timeout = 0.2 if end is None else min(0.2, end - time.monotonic())
-            if timeout <= 0:
-                break
-            try:
-                sample = feed.samples.get(timeout=timeout)
-            except queue.Empty:
-                if time.monotonic() - heard > patience:
-                    raise CommandFailed(EXIT["no_samples"], "no %s sample for %.1f s: the "
-                                        "component cannot reach this process at %s (see "
-                                        "--endpoint), or it stopped writing" % (
-                                            STATUS_PORT, patience, args.endpoint)) from None
-                continue
-            heard = time.monotonic()
-            values = tuple(sample.data)
+        for sample in feed.samples(duration=args.duration or None, silence=patience):
+            values = tuple(sample.value.data)
             if values == last:
                 continue
             last = values
-            print(format_status(sample, unit), file=out, flush=True)
+            print(format_status(sample.value, unit), file=out, flush=True)
             printed += 1
+            if args.count is not None and printed >= args.count:
+                break
+    except portio.SilentPortError:
+        raise CommandFailed(EXIT["no_samples"], "no %s sample for %.1f s: the component "
+                            "cannot reach this process at %s (see --endpoint), or it stopped "
+                            "writing" % (STATUS_PORT, patience, args.endpoint)) from None
     except KeyboardInterrupt:
         pass
     finally:
@@ -302,16 +281,6 @@ def build_parser():
     return parser
 
 
-def _sigterm_as_interrupt():
-    """SIGTERM ends a command like Ctrl-C, so connectors are still released."""
-    if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-    return signal.signal(signal.SIGTERM, handler)
-
-
 def main(argv=None, orb=None, out=None):
     """The command; returns the exit status. ``orb`` and ``out`` may be injected.
 
@@ -331,7 +300,7 @@ def run(argv=None, orb=None, out=None):
         args = parser.parse_args(argv)
     except SystemExit as exit_:
         return EXIT["usage"] if exit_.code else EXIT["ok"]
-    previous = _sigterm_as_interrupt()
+    previous = interrupts.sigterm_as_interrupt()
     gripper = None
     own_orb = orb is None
     try:
@@ -355,8 +324,7 @@ def run(argv=None, orb=None, out=None):
             gripper.close()
         if own_orb:
             shutdown_orb()
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        interrupts.restore(previous)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 
-from rh_client import codes
+from rh_client import codes, plot
 from rh_client import system as rhsystem
 from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming
@@ -140,33 +140,6 @@ def _code(value):
     return "" if value is None else "%d" % value
 
 
-def write_png(path, streams):
-    """Width [mm] and gripper velocity [mm/s] against time, mode changes marked."""
-    import matplotlib
-    matplotlib.use("Agg")
-    from matplotlib import pyplot
-    fig, (top, bottom) = pyplot.subplots(2, 1, sharex=True, figsize=(8, 5.5))
-    for axis, name, label in ((top, "width", "width [mm]"),
-                              (bottom, "velocity", "gripper velocity [mm/s]")):
-        rows = [(t, v) for t, v in streams[name] if v is not None]
-        axis.plot([t for t, _ in rows], [v * 1000.0 for _, v in rows], linewidth=1.2)
-        axis.set_ylabel(label)
-        axis.grid(True, alpha=0.3)
-    last = None
-    for t, values in streams["status"]:
-        if values[:1] != last:
-            last = values[:1]
-            for axis in (top, bottom):
-                axis.axvline(t, color="grey", linewidth=0.6, linestyle=":")
-            top.annotate(codes.mode_name(values[0]), (t, 1.0), xycoords=("data", "axes fraction"),
-                         fontsize=7, rotation=90, va="top", ha="right")
-    bottom.set_xlabel("time [s]")
-    top.set_title("RH_HandCtrlWrapper demo: close on a 30 mm object, then open")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    pyplot.close(fig)
-
-
 def summary(streams, object_width):
     """(lines, ok): close and open durations and the grasp, from the status stream."""
     rows = [(t, v) for t, v in streams["status"] if len(v) >= 5]
@@ -242,7 +215,7 @@ def run(args):
     csv_path = os.path.join(args.out, "run.csv")
     png_path = os.path.join(args.out, "run.png")
     rows = write_csv(csv_path, streams)
-    write_png(png_path, streams)
+    plot.demo_png(png_path, streams)
     print("wrote %s (%d rows) and %s; component logs in %s" % (csv_path, rows, png_path,
                                                                  args.out))
     ok = ok and close_status == 0 and open_status == 0

@@ -197,14 +197,15 @@ def _little(properties):
 
 
 class _InPortCdr(OpenRTM__POA.InPortCdr):
-    def __init__(self, callback):
+    def __init__(self, callback, decode):
         self.callback = callback
+        self.decode = decode
         self.little = True
         self.errors = 0
 
     def put(self, data):
         try:
-            value = decode(data, self.little)
+            value = self.decode(data, self.little)
         except Exception:    # a bad payload is the sender's problem, never raised back
             self.errors += 1
             return OpenRTM.PORT_ERROR
@@ -217,13 +218,14 @@ class _InPortCdr(OpenRTM__POA.InPortCdr):
 
 
 class Tap:
-    """Receive what a component's OutPort writes: ``callback(TimedDoubleSeq)`` on an ORB
-    thread for each sample, until ``close()``."""
+    """Receive what a component's OutPort writes: ``callback(value)`` on an ORB thread for
+    each sample, until ``close()``. ``decode(octets, little)`` makes the value (default
+    TimedDoubleSeq; with another type, give its ``dataport.data_type`` in ``extra``)."""
 
     def __init__(self, orb, port, callback, name="rh_client_tap", subscription="new",
-                 extra=None):
+                 extra=None, decode=decode):
         self._orb = orb
-        self._servant = _InPortCdr(callback)
+        self._servant = _InPortCdr(callback, decode)
         inport = activate(orb, self._servant)
         ior = orb.object_to_string(inport)
         props = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
@@ -254,27 +256,34 @@ class Tap:
 
 
 class Injector:
-    """Send samples to a component's InPort, as an OutPort would (push, corba_cdr)."""
+    """Send samples to a component's InPort, as an OutPort would (push, corba_cdr).
+    ``encode(value, little)`` makes the octets of send() (default TimedDoubleSeq; with
+    another type, give its ``dataport.data_type`` in ``extra``)."""
 
-    def __init__(self, orb, port, name="rh_client_injector"):
+    def __init__(self, orb, port, name="rh_client_injector", extra=None, encode=encode):
         props = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
                  "dataport.subscription_type": "flush", "dataport.data_type": DATA_TYPE,
                  "dataport.serializer.cdr.endian": "little"}
+        props.update(extra or {})
+        self._encode = encode
         self.connection = Connection(port, name, props)
         ior = self.connection.properties.get("dataport.corba_cdr.inport_ior", "")
         if not ior.startswith("IOR:"):
             self.connection.close()
             raise ConnectError("the InPort published no dataport.corba_cdr.inport_ior")
         self._inport = orb.string_to_object(ior)._narrow(OpenRTM.InPortCdr)
-        self._little = _little(self.connection.properties)
+        self.little = _little(self.connection.properties)
 
     def put(self, values, tm=None):
-        """Send one sample (timestamp now unless given); the InPort's PortStatus."""
+        """Send one TimedDoubleSeq (timestamp now unless given); the InPort's PortStatus."""
         if tm is None:
             now = time.time()
             tm = RTC.Time(int(now), int((now - int(now)) * 1e9))
-        return self.put_raw(encode(RTC.TimedDoubleSeq(tm, [float(v) for v in values]),
-                                   self._little))
+        return self.send(RTC.TimedDoubleSeq(tm, [float(v) for v in values]))
+
+    def send(self, value):
+        """Send one value of the port's type; the InPort's PortStatus."""
+        return self.put_raw(self._encode(value, self.little))
 
     def put_raw(self, octets):
         """Send octets as they are (e.g. a malformed payload, for tests)."""
