@@ -41,6 +41,8 @@ EXIT = {"ok": 0, "refused": 1, "usage": 2, "silent": 3, "unknown_type": 4, "not_
         "communication": 7}
 DEFAULT_SILENCE = 5.0     # s without a sample before print/log give up
 SUMMARY_PERIOD = 1.0      # s between --rate lines
+DEFAULT_LINGER = 1.0      # s the inject connector outlives the last sample
+FLUSH_PERIOD = 0.5        # s: how far a log file may lag behind
 
 
 class CommandFailed(Exception):
@@ -115,6 +117,7 @@ def _read(orb, args, out, csv_stream=None):
         summary = RateSummary([r.label for r in refs], out) if args.rate else None
         several = len(refs) > 1
         counts = dict.fromkeys(reader.types, 0)
+        flushed = t0
         for sample in reader.samples(args.count, args.duration, args.silence):
             counts[sample.label] += 1
             data_type = reader.types[sample.label]
@@ -126,8 +129,11 @@ def _read(orb, args, out, csv_stream=None):
                 print(_json_line(sample, data_type, t0), file=out)
             else:
                 print(_text_line(sample, data_type, several), file=out)
-            if summary is None and csv_stream is None:
+            if csv_stream is None:
                 out.flush()
+            elif sample.arrival - flushed > FLUSH_PERIOD:
+                csv_stream.flush()
+                flushed = sample.arrival
         return counts
     finally:
         reader.close()
@@ -212,8 +218,8 @@ def _inject(orb, args, out):
     plan = _samples_to_send(ref, args)
     sent, refused = 0, {}
     injector = portio.injector(orb, ref, name="rh_port_inject")
+    start = time.monotonic()
     try:
-        start = time.monotonic()
         for delay, texts in _schedule(plan, args):
             wait = start + delay - time.monotonic()
             if wait > 0:
@@ -222,15 +228,16 @@ def _inject(orb, args, out):
             sent += 1
             if status != OpenRTM.PORT_OK:
                 refused[str(status)] = refused.get(str(status), 0) + 1
+        elapsed = time.monotonic() - start
+        time.sleep(args.linger)
     except KeyboardInterrupt:
-        pass
+        elapsed = time.monotonic() - start
     finally:
         injector.close()
     if sent == 1 and args.rate is None and not args.from_csv:
         print("%s <- %s" % (ref.label, " ".join(plan[0][1])), file=out)
     else:
-        print("sent %d samples to %s in %.2f s" % (sent, ref.label, time.monotonic() - start),
-              file=out)
+        print("sent %d samples to %s in %.2f s" % (sent, ref.label, elapsed), file=out)
     if refused:
         print("rh-port: %s refused %s" % (ref.label, ", ".join(
             "%d with %s" % (n, status) for status, n in refused.items())), file=sys.stderr)
@@ -308,6 +315,10 @@ def build_parser():
                         help="with --from-csv: the rows of this port (the file's port column)")
     inject.add_argument("--type", metavar="NAME",
                         help="data type instead of the port's dataport.data_type")
+    inject.add_argument("--linger", type=float, default=DEFAULT_LINGER, metavar="S",
+                        help="keep the connector S s after the last sample (default "
+                        "%(default)s): an InPort's samples go with its connector, so the "
+                        "component must have read them by then")
 
     draw = sub.add_parser("plot", help="draw an rh-port CSV as a PNG")
     draw.add_argument("csv", metavar="FILE.csv")
