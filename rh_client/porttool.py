@@ -108,10 +108,10 @@ class RateSummary:
 def _read(orb, args, out, csv_stream=None):
     """print/log: tap the ports and show or record each sample until done."""
     refs = [portio.find(orb, args.naming, target, args.type) for target in args.ports]
+    t0 = time.monotonic()     # before the first connect: no sample arrives earlier
     reader = portio.Reader(orb, refs, subscription=args.subscription, push_rate=args.push_rate,
                            name="rh_port_" + args.command)
     try:
-        t0 = time.monotonic()
         fmt = "csv" if csv_stream is not None else args.format
         writer = portlog.Writer(csv_stream or out, t0) if fmt == "csv" else None
         summary = RateSummary([r.label for r in refs], out) if args.rate else None
