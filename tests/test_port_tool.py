@@ -20,7 +20,7 @@ from rh_client import system as rhsystem
 from test_openrtm_component import OPENRTM_PYTHON
 from test_openrtm_interop import env_for
 
-WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
+WRAPPER, UNIT = rhsystem.WRAPPER, rhsystem.UNIT
 EXIT = porttool.EXIT
 TYPED = os.path.join(rtsupport.REPO, "tests", "components", "Typed.py")
 ANGLES = ["0.125", "-0.25", "0.375", "-0.5", "0.625", "-0.75"]
