@@ -148,6 +148,22 @@ def test_print_shows_th_at_its_rate_and_every_sample(whole):
     assert connections("%s:GripperStatus" % whole.path_of(WRAPPER)) == 0
 
 
+def test_periodic_subscription_and_the_endpoint_option(whole):
+    """--subscription periodic sends at --push-rate; with --endpoint the tool's ORB listens
+    there only, so the samples that arrive came to that address."""
+    port = rtsupport.free_port()
+    proc = rh_port_process("--endpoint", "127.0.0.1:%d" % port, "print",
+                           "%s:Th" % whole.path_of(WRAPPER), "--subscription", "periodic",
+                           "--push-rate", "50", "--rate", "--duration", "4.6")
+    first = proc.stdout.readline()
+    assert rtsupport.port_open(port)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == EXIT["ok"], err
+    rates = [float(line.split()[1]) for line in (first + out).splitlines()]
+    assert len(rates) >= 3 and all(20.0 < rate < 60.0 for rate in rates[1:]), out
+    assert not rtsupport.port_open(port)                 # gone with the process
+
+
 def test_log_of_jointgripvel_and_th_for_2_s_and_its_plot(whole, tmp_path):
     out = tmp_path / "run.csv"
     result = rh_port("--naming", whole.naming, "log", WRAPPER + ":JointGripVel",
