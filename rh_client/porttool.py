@@ -305,7 +305,8 @@ def build_parser():
     inject = sub.add_parser("inject", help="send samples to an InPort")
     inject.add_argument("port", metavar="PORT", help="the InPort")
     inject.add_argument("values", nargs="*", metavar="VALUE",
-                        help="the sample's values (its members but tm, flattened)")
+                        help="the sample's values (its members but tm, flattened; put -- "
+                        "before values such as -1e-3)")
     inject.add_argument("--rate", type=float, metavar="HZ", help="send repeatedly at HZ")
     inject.add_argument("--count", type=int, help="with --rate: this many samples")
     inject.add_argument("--duration", type=float, metavar="S", help="with --rate: for S s")
