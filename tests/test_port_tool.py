@@ -13,22 +13,15 @@ import sys
 import pytest
 
 import rtsupport
-from rh_client import datatypes
-from rh_client import porttool
+from openrtm_mixed import OPENRTM_PYTHON, env_for, problem as openrtm_problem
+from rh_client import datatypes, porttool
 from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
-from test_openrtm_component import OPENRTM_PYTHON
-from test_openrtm_interop import env_for
 
 WRAPPER, UNIT = rhsystem.WRAPPER, rhsystem.UNIT
 EXIT = porttool.EXIT
 TYPED = os.path.join(rtsupport.REPO, "tests", "components", "Typed.py")
 ANGLES = ["0.125", "-0.25", "0.375", "-0.5", "0.625", "-0.75"]
-
-
-@pytest.fixture(scope="module")
-def orb():
-    return rtclib.get_orb()
 
 
 @pytest.fixture(scope="module")
@@ -314,22 +307,10 @@ def test_ports_of_other_types(orb, typed, tmp_path, capsys):
     check_typed(orb, *typed, tmp_path, capsys)
 
 
-def _openrtm_problem():
-    if not os.path.exists(OPENRTM_PYTHON):
-        return "no %s (set RH_OPENRTM_PYTHON)" % OPENRTM_PYTHON
-    result = subprocess.run([OPENRTM_PYTHON, "-c", "import rtmlite.runtime as r; "
-                             "assert r.NAME == 'openrtm', r.NAME"], capture_output=True,
-                            text=True, timeout=60, cwd=rtsupport.REPO, env=env_for("openrtm"))
-    if result.returncode:
-        return "%s cannot run components on OpenRTM_aist: %s" % (
-            OPENRTM_PYTHON, (result.stderr.strip().splitlines() or ["?"])[-1])
-    return None
-
-
 @pytest.mark.openrtm
 def test_ports_of_other_types_on_openrtm(orb, fresh_naming_service, tmp_path, processes,
                                          capsys):
-    problem = _openrtm_problem()
+    problem = openrtm_problem()
     if problem:
         pytest.skip("opt-in test of rh-port against OpenRTM-aist-Python: %s" % problem)
     proc, path = start_typed(fresh_naming_service, tmp_path, processes, [OPENRTM_PYTHON],
@@ -367,3 +348,15 @@ def test_every_rtc_type_is_found_and_round_trips_its_flat_values(orb):
         datatypes.lookup("TimedShort").build(["70000"])
     with pytest.raises(datatypes.UnknownTypeError, match="not a data port type"):
         datatypes.lookup("IDL:RTC/Time:1.0")
+
+
+def test_files_that_are_not_rh_port_csv_are_refused(orb, tmp_path, capsys):
+    other = tmp_path / "other.csv"
+    other.write_text("t_s,width_m\n0.0,0.07\n")
+    assert in_process(orb, "plot", other)[0] == EXIT["usage"]
+    assert "not an rh-port CSV" in capsys.readouterr().err
+    broken = tmp_path / "broken.csv"
+    broken.write_text("arrival_s,port,tm,values\n0.1,A.b,1.000000000,1\nsoon,A.b\n")
+    assert in_process(orb, "plot", broken)[0] == EXIT["usage"]
+    assert "broken.csv:3: not arrival_s,port,tm,values" in capsys.readouterr().err
+    assert not (tmp_path / "other.png").exists() and not (tmp_path / "broken.png").exists()
