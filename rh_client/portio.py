@@ -87,9 +87,12 @@ class Reader:
     """Taps on OutPorts, their samples in one queue; ``close()`` releases the connectors."""
 
     def __init__(self, orb, refs, subscription="new", push_rate=None, name="rh_port"):
+        labels = [ref.label for ref in refs]
         for ref in refs:
             ref.expect(OUTPORT, "only an OutPort can be read")
             ref.check_subscription(subscription)
+            if labels.count(ref.label) > 1:
+                raise PortUsageError("%s is given more than once" % ref.label)
         self._queue = queue.SimpleQueue()
         self._taps = {}
         try:
