@@ -1,7 +1,7 @@
 """Data ports of running components, from this process: find a port by an rtshell-style
 path, read OutPorts (one stream of samples, in arrival order), send to an InPort.
 
-The reading and sending are rh_client.rtc's Tap and Injector, given the codec of the
+The reading and sending are rh_client.ports' Tap and Injector, given the codec of the
 port's own type (rh_client.datatypes); rh-port and rh-gripper's ``watch`` use this.
 """
 from __future__ import annotations
@@ -13,7 +13,9 @@ import time
 from omniORB import CORBA
 
 from rh_client import datatypes
-from rh_client import rtc as rtclib
+from rh_client.errors import NotFoundError, RTCError, describe
+from rh_client.naming import Naming, split_rtshell_path
+from rh_client.ports import Injector, Tap, find_port, nv_dict
 
 Sample = collections.namedtuple("Sample", "arrival label value")
 """One received sample: ``arrival`` (time.monotonic()), the port's label, the value."""
@@ -22,11 +24,11 @@ OUTPORT, INPORT = "DataOutPort", "DataInPort"
 SUBSCRIPTIONS = ("new", "flush", "periodic")
 
 
-class PortUsageError(rtclib.RTCError):
+class PortUsageError(RTCError):
     """A port that cannot be used so (an InPort to read, a subscription it does not offer)."""
 
 
-class SilentPortError(rtclib.RTCError):
+class SilentPortError(RTCError):
     """A port that sent nothing for the given time."""
 
 
@@ -48,10 +50,10 @@ class PortRef:
         try:
             profile = port.get_port_profile()
         except CORBA.Exception as err:
-            raise rtclib.NotFoundError("the port does not answer: %s" %
-                                       rtclib.describe(err)) from err
+            raise NotFoundError("the port does not answer: %s" %
+                                       describe(err)) from err
         self.label = profile.name
-        self.properties = rtclib.nv_dict(profile.properties)
+        self.properties = nv_dict(profile.properties)
         self.kind = self.properties.get("port.port_type", "")
         self.published_type = data_type or self.properties.get("dataport.data_type", "")
         self.data_type = datatypes.lookup(self.published_type)
@@ -78,9 +80,9 @@ def find(orb, naming, target, data_type=None):
     ``naming`` is the naming service when the path names none); ``data_type`` overrides
     the port's ``dataport.data_type``."""
     component, port_name = split_target(target)
-    address, path = rtclib.split_rtshell_path(component, naming)
-    _, rtc = rtclib.Naming(orb, address).find_component(path)
-    return PortRef(rtclib.find_port(rtc, port_name), data_type)
+    address, path = split_rtshell_path(component, naming)
+    _, rtc = Naming(orb, address).find_component(path)
+    return PortRef(find_port(rtc, port_name), data_type)
 
 
 class Reader:
@@ -100,7 +102,7 @@ class Reader:
                 extra = ref.connector_properties()
                 if push_rate:
                     extra["dataport.publisher.push_rate"] = "%g" % push_rate
-                self._taps[ref.label] = rtclib.Tap(
+                self._taps[ref.label] = Tap(
                     orb, ref.port, self._receiver(ref.label), name=name,
                     subscription=subscription, extra=extra, decode=ref.data_type.decode)
         except BaseException:
@@ -158,7 +160,7 @@ class Reader:
 
 
 def injector(orb, ref, name="rh_port"):
-    """An rtc.Injector on an InPort, sending values of its type."""
+    """A ports.Injector on an InPort, sending values of its type."""
     ref.expect(INPORT, "only an InPort can be written")
-    return rtclib.Injector(orb, ref.port, name=name, extra=ref.connector_properties(),
+    return Injector(orb, ref.port, name=name, extra=ref.connector_properties(),
                            encode=ref.data_type.encode)

@@ -30,12 +30,10 @@ import time
 from omniORB import CORBA
 from rtctree.rtc import OpenRTM
 
-from rh_client import datatypes
-from rh_client import interrupts
-from rh_client import plot
-from rh_client import portio
-from rh_client import portlog
-from rh_client import rtc as rtclib
+from rh_client import datatypes, interrupts, plot, portio, portlog
+from rh_client.errors import NotFoundError, RTCError, describe
+from rh_client.naming import DEFAULT_NAMING, split_rtshell_path
+from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 
 EXIT = {"ok": 0, "refused": 1, "usage": 2, "silent": 3, "unknown_type": 4, "not_found": 6,
         "communication": 7}
@@ -269,12 +267,13 @@ def build_parser():
         "/HOST:PORT/ctx/NAME.rtc:PORT). Exit status: 0 done, 1 a sample refused, 2 usage "
         "or values that do not fit the port's type, 3 a port sent nothing for --silence s, "
         "4 unknown data type, 6 not found, 7 communication failure.")
-    parser.add_argument("--naming", "-n", default=rtclib.DEFAULT_NAMING, metavar="HOST:PORT",
+    parser.add_argument("--naming", "-n", default=DEFAULT_NAMING, metavar="HOST:PORT",
                         help="naming service when PORT names none (default %(default)s)")
     parser.add_argument("--endpoint", metavar="ADDR",
-                        help="address this process's ORB listens on and publishes (HOST, "
-                        "HOST:PORT or giop:...), for components on another host; default "
-                        "loopback")
+                        help="address this process's ORB listens on and publishes (the "
+                        "components push samples to it); default 127.0.0.1 when the naming "
+                        "service is on this host, else this host's address on the route to "
+                        "it")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def reading(cmd):
@@ -330,12 +329,12 @@ def build_parser():
 def main(argv=None, orb=None, out=None):
     """The command; returns the exit status. ``orb`` and ``out`` may be injected.
 
-    Run as the command (``argv`` None) the process ends in :func:`rtc.exit_process` once
+    Run as the command (``argv`` None) the process ends in :func:`orb.exit_process` once
     everything is released, so that omniORB cannot abort it during finalization.
     """
     status = run(argv, orb, out)
     if argv is None:
-        rtclib.exit_process(status)
+        exit_process(status)
     return status
 
 
@@ -350,7 +349,7 @@ def run(argv=None, orb=None, out=None):
     previous = interrupts.sigterm_as_interrupt()
     own_orb = orb is None
     try:
-        orb = orb or rtclib.get_orb(endpoint=args.endpoint)
+        orb = orb or get_orb(endpoint=args.endpoint or endpoint_for(_naming_of(args)))
         if args.command == "inject":
             return _report(lambda: _inject(orb, args, out))
         if args.command == "log":
@@ -360,8 +359,15 @@ def run(argv=None, orb=None, out=None):
         return EXIT["ok"]
     finally:
         if own_orb:
-            rtclib.shutdown_orb()
+            shutdown_orb()
         interrupts.restore(previous)
+
+
+def _naming_of(args):
+    """The naming service of the (first) port the command names."""
+    target = args.port if args.command == "inject" else args.ports[0]
+    component = target.rpartition(":")[0] or target
+    return split_rtshell_path(component, args.naming)[0]
 
 
 def _report(command):
@@ -376,12 +382,12 @@ def _report(command):
         message, status = str(err), EXIT["unknown_type"]
     except portio.PortUsageError as err:
         message, status = str(err), EXIT["usage"]
-    except rtclib.NotFoundError as err:
+    except NotFoundError as err:
         message, status = str(err), EXIT["not_found"]
-    except rtclib.RTCError as err:
+    except RTCError as err:
         message, status = str(err), EXIT["communication"]
     except CORBA.Exception as err:
-        message, status = rtclib.describe(err), EXIT["communication"]
+        message, status = describe(err), EXIT["communication"]
     print("rh-port: %s" % message, file=sys.stderr)
     return status
 

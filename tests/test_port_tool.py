@@ -15,8 +15,9 @@ import pytest
 import rtsupport
 from openrtm_mixed import OPENRTM_PYTHON, env_for, problem as openrtm_problem
 from rh_client import datatypes, porttool
-from rh_client import rtc as rtclib
 from rh_client import system as rhsystem
+from rh_client.naming import Naming
+from rh_client.ports import Samples, Tap, find_port
 
 WRAPPER, UNIT = rhsystem.WRAPPER, rhsystem.UNIT
 EXIT = porttool.EXIT
@@ -223,9 +224,9 @@ def test_wrong_type_and_unknown_type_are_refused(whole, orb, capsys):
 
 def test_inject_on_thpos_makes_th_carry_the_injected_angles(orb, without_unit):
     path = without_unit.path_of(WRAPPER)
-    wrapper = rtclib.Naming(orb, without_unit.naming).find_component(WRAPPER)[1]
-    samples = rtclib.Samples()
-    with rtclib.Tap(orb, rtclib.find_port(wrapper, "Th"), samples, name="test_th"):
+    wrapper = Naming(orb, without_unit.naming).find_component(WRAPPER)[1]
+    samples = Samples()
+    with Tap(orb, find_port(wrapper, "Th"), samples, name="test_th"):
         status, out = in_process(orb, "inject", path + ":ThPos", *(ANGLES + ["0.05"]))
         assert status == EXIT["ok"] and out.startswith("RH_HandCtrlWrapper0.ThPos <- 0.125")
         expected = [float(a) for a in ANGLES]
