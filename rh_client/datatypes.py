@@ -108,7 +108,7 @@ class DataType:
         self._variable = []       # (path, leaves per element) of each sequence
         for name, member in self._fields:
             self._layout(member, name)
-        self.fixed_count = len(self.leaf_names) - len(self._variable)
+        self.fixed_count = sum(not n.endswith("[...]") for n in self.leaf_names)
 
     def __repr__(self):
         return "DataType(%s)" % self.repository_id
