@@ -13,7 +13,8 @@ import sys
 import pytest
 
 import rtsupport
-from openrtm_mixed import OPENRTM_PYTHON, env_for, problem as openrtm_problem
+import openrtm_mixed
+from openrtm_mixed import OPENRTM_PYTHON, env_for
 from rh_client import datatypes, porttool
 from rh_client import system as rhsystem
 from rh_client.naming import Naming
@@ -311,7 +312,7 @@ def test_ports_of_other_types(orb, typed, tmp_path, capsys):
 @pytest.mark.openrtm
 def test_ports_of_other_types_on_openrtm(orb, fresh_naming_service, tmp_path, processes,
                                          capsys):
-    problem = openrtm_problem()
+    problem = openrtm_mixed.problem()
     if problem:
         pytest.skip("opt-in test of rh-port against OpenRTM-aist-Python: %s" % problem)
     proc, path = start_typed(fresh_naming_service, tmp_path, processes, [OPENRTM_PYTHON],
@@ -321,6 +322,33 @@ def test_ports_of_other_types_on_openrtm(orb, fresh_naming_service, tmp_path, pr
     finally:
         rtsupport.rtshell("rtdeact", path, check=False)
         rtsupport.rtshell("rtexit", path, check=False)
+
+
+@pytest.mark.openrtm
+def test_the_wrapper_on_openrtm_printed_and_logged(fresh_naming_service, tmp_path, processes):
+    """The demo system with RH_HandCtrlWrapper on OpenRTM-aist-Python (OpenRTM's own ports,
+    bound as host_cxt/NAME.rtc): print, log and the connectors as on rtmlite."""
+    if openrtm_mixed.problem():
+        pytest.skip("opt-in run on real OpenRTM-aist-Python: %s" % openrtm_mixed.problem())
+    system = openrtm_mixed.start_mixed(fresh_naming_service, tmp_path, processes)
+    try:
+        system.activate()
+        th, status = ("%s:%s" % (system.path_of(WRAPPER), port) for port in ("Th", "GripperStatus"))
+        result = rh_port("print", th, "--count", "20")
+        assert result.returncode == EXIT["ok"] and len(result.stdout.splitlines()) == 20, \
+            result.stdout + result.stderr
+        result = rh_port("--naming", system.naming, "print", WRAPPER + ":GripperStatus",
+                         "--count", "1", "--format", "json")
+        assert result.returncode == EXIT["ok"], result.stderr
+        assert json.loads(result.stdout)["data"][:3] == [0.0, 1.0, 0.07]
+        out = tmp_path / "openrtm.csv"
+        result = rh_port("log", th, status, "--duration", "1.5", "--out", out)
+        assert result.returncode == EXIT["ok"], result.stderr
+        ports = {row[1] for row in read_csv(out)[1:]}
+        assert ports == {"RH_HandCtrlWrapper0.Th", "RH_HandCtrlWrapper0.GripperStatus"}
+        assert connections(th) == 1 and connections(status) == 0      # RMRC's Th only
+    finally:
+        openrtm_mixed.stop_mixed(system)
 
 
 # ---- values and types, without components ------------------------------------------------
