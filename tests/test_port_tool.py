@@ -202,6 +202,15 @@ def test_connector_released_on_ctrl_c_and_sigterm(whole, tmp_path, sig):
             _, err = proc.communicate(timeout=30)
         assert proc.returncode == EXIT["ok"], err
         assert connections(status_port) == 0
+    thpos = "%s:ThPos" % whole.path_of(WRAPPER)
+    proc = rh_port_process("inject", thpos, *(["0"] * 6 + ["0.07"]), "--rate", "50")
+    try:
+        rtsupport.wait_until(lambda: connections(thpos) == 2, 20, what="the inject connector")
+    finally:
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=30)
+    assert proc.returncode == EXIT["ok"] and out.startswith("sent "), out + err
+    assert connections(thpos) == 1                                  # the unit's
 
 
 def test_wrong_type_and_unknown_type_are_refused(whole, orb, capsys):
