@@ -159,7 +159,19 @@ def test_periodic_subscription_and_the_endpoint_option(whole):
     assert not rtsupport.port_open(port)                 # gone with the process
 
 
-def test_log_of_jointgripvel_and_th_for_2_s_and_its_plot(whole, tmp_path):
+def wait_for_full_rate(orb, system, port, rate=900.0):
+    """Until the system writes ``port`` at about its 1 kHz again (a busy machine slows
+    three 1 kHz processes for a while): the precondition of counting what a log got."""
+    wrapper = Naming(orb, system.naming).find_component(WRAPPER)[1]
+    samples = Samples(pick=lambda sample: None)
+    with Tap(orb, find_port(wrapper, port), samples, name="test_rate"):
+        samples.wait_rows(lambda rows: len(rows) > rate and
+                          rows[-1][0] - rows[-int(rate)][0] < 1.0, timeout=60,
+                          what="%s at %g Hz" % (port, rate))
+
+
+def test_log_of_jointgripvel_and_th_for_2_s_and_its_plot(orb, whole, tmp_path):
+    wait_for_full_rate(orb, whole, "Th")
     out = tmp_path / "run.csv"
     result = rh_port("--naming", whole.naming, "log", WRAPPER + ":JointGripVel",
                      WRAPPER + ":Th", "--duration", "2", "--out", out)
