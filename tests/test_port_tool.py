@@ -18,10 +18,12 @@ from openrtm_mixed import OPENRTM_PYTHON, env_for
 from rh_client import datatypes, porttool
 from rh_client import system as rhsystem
 from rh_client.naming import Naming
-from rh_client.ports import Samples, Tap, find_port
+from rh_client.ports import Samples, Tap, find_port, nv_dict
+from rh_client.processes import omninames_binary
 
 WRAPPER, UNIT = rhsystem.WRAPPER, rhsystem.UNIT
 EXIT = porttool.EXIT
+CATIOR = os.path.join(os.path.dirname(omninames_binary()), "catior")
 TYPED = os.path.join(rtsupport.REPO, "tests", "components", "Typed.py")
 ANGLES = ["0.125", "-0.25", "0.375", "-0.5", "0.625", "-0.75"]
 
@@ -143,20 +145,32 @@ def test_print_shows_th_at_its_rate_and_every_sample(whole):
     assert connections("%s:GripperStatus" % whole.path_of(WRAPPER)) == 0
 
 
-def test_periodic_subscription_and_the_endpoint_option(whole):
-    """--subscription periodic sends at --push-rate; with --endpoint the tool's ORB listens
-    there only, so the samples that arrive came to that address."""
-    port = rtsupport.free_port()
-    proc = rh_port_process("--endpoint", "127.0.0.1:%d" % port, "print",
+def published_hosts(orb, system, port):
+    """The hosts in the IORs that the connectors on ``port`` name as their InPort (what
+    the component pushes to), read by omniORB's catior."""
+    wrapper = Naming(orb, system.naming).find_component(WRAPPER)[1]
+    hosts = set()
+    for profile in find_port(wrapper, port).get_connector_profiles():
+        ior = nv_dict(profile.properties).get("dataport.corba_cdr.inport_ior", "")
+        listing = subprocess.run([CATIOR, ior], capture_output=True, text=True, timeout=30,
+                                 check=True).stdout
+        hosts.update(re.findall(r"IIOP [\d.]+ ([\d.]+) \d+", listing))
+    return hosts
+
+
+def test_periodic_subscription_and_the_endpoint_option(orb, whole):
+    """--subscription periodic sends at --push-rate; --endpoint is the one address the
+    tool's ORB publishes (127.0.0.2: loopback too, but not the default 127.0.0.1)."""
+    proc = rh_port_process("--endpoint", "127.0.0.2", "print",
                            "%s:Th" % whole.path_of(WRAPPER), "--subscription", "periodic",
                            "--push-rate", "50", "--rate", "--duration", "4.6")
     first = proc.stdout.readline()
-    assert rtsupport.port_open(port)
+    assert "127.0.0.2" in published_hosts(orb, whole, "Th")
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == EXIT["ok"], err
     rates = [float(line.split()[1]) for line in (first + out).splitlines()]
     assert len(rates) >= 3 and all(20.0 < rate < 60.0 for rate in rates[1:]), out
-    assert not rtsupport.port_open(port)                 # gone with the process
+    assert "127.0.0.2" not in published_hosts(orb, whole, "Th")      # released
 
 
 def wait_for_full_rate(orb, system, port, rate=900.0):
