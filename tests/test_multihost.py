@@ -371,8 +371,8 @@ class TestOneSystem:
     def test_rh_port_on_c_prints_and_logs_ports_of_a(self, wired, tmp_path):
         """rh-port on C, its endpoint the default (C's address on the route to the naming
         service on A): the wrapper on A pushes to it; every connector released."""
-        status = wired.path(WRAPPER, "GripperStatus")
-        before = wired.rtshell("c", "rtcat", "-l", status).stdout
+        ports = [wired.path(WRAPPER, "GripperStatus"), wired.path(WRAPPER, "Th")]
+        before = [wired.rtshell("c", "rtcat", "-l", port).stdout for port in ports]
         shown = wired.tool("c", "rh-port", "--naming", NAMING, "print",
                            "RH_HandCtrlWrapper0:GripperStatus", "--count", "3")
         assert shown.returncode == 0 and len(shown.stdout.splitlines()) == 3, shown
@@ -381,7 +381,7 @@ class TestOneSystem:
                             "1", "--out", out)
         assert logged.returncode == 0, logged
         assert "rows of RH_HandCtrlWrapper0.Th" in logged.stdout, logged
-        assert wired.rtshell("c", "rtcat", "-l", status).stdout == before
+        assert [wired.rtshell("c", "rtcat", "-l", port).stdout for port in ports] == before
 
     def test_the_transport_rule_admits_a_b_c_and_refuses_d(self, wired):
         for host in ("a", "b", "c"):
