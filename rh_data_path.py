@@ -15,6 +15,7 @@ import math
 import gripper_logic as gl
 import rh_hardware as rh
 from rh_parameters import Settings
+from rtmlite.ratelimit import RateLimitedLog
 
 log = logging.getLogger("RH_HandCtrlWrapper")   # the component's logger: its messages
 
@@ -22,27 +23,6 @@ STATUS_FIELDS = ("mode", "condition", "width", "held_width", "reason")
 UNKNOWN_WIDTH = -1.0
 WARNING_INTERVAL = 5.0
 """Seconds between two warnings about the same kind of bad input."""
-
-
-class RateLimitedWarning:
-    """Warn at once the first time, then at most every ``interval`` s with a count."""
-
-    def __init__(self, logger: logging.Logger, interval: float = WARNING_INTERVAL):
-        self._log = logger
-        self._interval = interval
-        self._next = -math.inf
-        self._suppressed = 0
-
-    def __call__(self, now: float, msg: str, *args) -> None:
-        if now < self._next:
-            self._suppressed += 1
-            return
-        if self._suppressed:
-            msg += " (%d similar not logged in the last %.0f s)"
-            args += (self._suppressed, self._interval)
-        self._log.warning(msg, *args)
-        self._suppressed = 0
-        self._next = now + self._interval
 
 
 class DataPath:
@@ -58,8 +38,8 @@ class DataPath:
         self.dropped = {"ThPos": 0, "JointVel": 0}
         self.clamped = 0
         """Gripper velocities the last line of defence had to change (it never should)."""
-        self._warn = {"ThPos": RateLimitedWarning(log), "JointVel": RateLimitedWarning(log),
-                      "JointGripVel": RateLimitedWarning(log)}
+        self._warn = {port: RateLimitedLog(log, WARNING_INTERVAL)
+                      for port in ("ThPos", "JointVel", "JointGripVel")}
         self.settings = settings
         self.layout(settings.jointnum, settings.unit)
         self.reset(0.0)
@@ -132,8 +112,8 @@ class DataPath:
             except rh.PortDataError as err:
                 problem = str(err)
         self.dropped[port] += 1
-        self._warn[port](now, "%s: dropped a sample: %s; %d dropped since start",
-                         port, problem, self.dropped[port])
+        self._warn[port].warning("%s: dropped a sample: %s; %d dropped since start",
+                                 port, problem, self.dropped[port], now=now)
         return False
 
     def _within_bounds(self, port: str, values) -> bool:
@@ -194,10 +174,10 @@ class DataPath:
         bound = self._velocity_bound
         sent = math.copysign(bound, velocity) if math.isfinite(velocity) else 0.0
         self.clamped += 1
-        self._warn["JointGripVel"](
-            now, "JointGripVel: the gripper logic commanded %r m/s, beyond min(grip_vel, "
+        self._warn["JointGripVel"].warning(
+            "JointGripVel: the gripper logic commanded %r m/s, beyond min(grip_vel, "
             "speed limit) = %g m/s: %g m/s sent; %d clamped since start",
-            velocity, bound, sent, self.clamped)
+            velocity, bound, sent, self.clamped, now=now)
         return sent
 
     def stop_output(self) -> None:

@@ -32,6 +32,7 @@ import time
 import rh_hardware as rh
 import rh_unit
 from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
+from rtmlite.ratelimit import RateLimitedLog
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RHUnitSim")
@@ -92,7 +93,7 @@ class RHUnitSim(OpenRTM_aist.DataFlowComponentBase):
         self._last_command = -math.inf
         self._stopped = True
         self._dropped = 0
-        self._next_warning = -math.inf
+        self._drop_warning = RateLimitedLog(log, WARNING_INTERVAL)
         self._gripping = False
         self._last_time = 0.0
 
@@ -170,10 +171,9 @@ class RHUnitSim(OpenRTM_aist.DataFlowComponentBase):
                 unit.command(joints, grip)
             except rh.PortDataError as err:
                 self._dropped += 1
-                if now >= self._next_warning:
-                    self._next_warning = now + WARNING_INTERVAL
-                    log.warning("JointGripVel: dropped a sample: %s; %d dropped since start",
-                                err, self._dropped)
+                self._drop_warning.warning(
+                    "JointGripVel: dropped a sample: %s; %d dropped since start",
+                    err, self._dropped, now=now)
                 continue
             self._last_command = now
             self._stopped = False
