@@ -41,11 +41,6 @@ log = logging.getLogger("RH_HandCtrlWrapper")
 
 TYPE_NAME = "RH_HandCtrlWrapper"
 CATEGORY = "Manipulator"
-SERVICE_PORT = "ComRHHandWrap"
-SERVICE_TYPE = "com_tool_ctrl"
-SERVICE_INSTANCE = "com_tool_ctrl"
-"""The provider's interface instance name. rtcon pairs service ports by instance name, so
-an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
 
 MAX_READS_PER_CYCLE = 64
 """Bound on samples taken from one InPort per cycle, so a flooding peer cannot stall the
@@ -130,7 +125,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._th_out = OpenRTM_aist.OutPort("Th", self._d_th)
         self._jgv_out = OpenRTM_aist.OutPort("JointGripVel", self._d_jgv)
         self._status_out = OpenRTM_aist.OutPort("GripperStatus", self._d_status)
-        self._service_port = OpenRTM_aist.CorbaPort(SERVICE_PORT)
+        self._service_port = OpenRTM_aist.CorbaPort(rh.SERVICE_PORT)
         self._service = ComToolCtrl(self)
         self._outputs_live = False
         self._last_time = 0.0
@@ -145,7 +140,8 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self.addOutPort("Th", self._th_out)
         self.addOutPort("JointGripVel", self._jgv_out)
         self.addOutPort("GripperStatus", self._status_out)
-        self._service_port.registerProvider(SERVICE_INSTANCE, SERVICE_TYPE, self._service)
+        self._service_port.registerProvider(rh.SERVICE_INSTANCE, rh.SERVICE_TYPE,
+                                            self._service)
         self.addPort(self._service_port)
         return RTC.RTC_OK
 

@@ -2,7 +2,8 @@
 
 What the unit IS: its joints and their limits, its links, the gripper's stroke and speed
 limit, the bounds of plausible port data, :class:`LengthUnit`; and the port layouts
-(split/join/check functions, :class:`PortDataError`). Nothing here knows CORBA, the
+(split/join/check functions, :class:`PortDataError`) and the names of the service port
+(:data:`SERVICE_PORT`, :data:`SERVICE_TYPE`, :data:`SERVICE_INSTANCE`). Nothing here knows CORBA, the
 gripper state machine or a hardware backend (:mod:`rh_unit`).
 
 Internally every length is in metres and every angle in radians; :class:`LengthUnit`
@@ -27,7 +28,8 @@ __all__ = [
     "GRIP_FORCE_N", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
-    "RHHardwareError", "RH_JOINTS", "check_finite", "check_jointnum", "check_length",
+    "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_TYPE",
+    "check_finite", "check_jointnum", "check_length",
     "check_magnitude", "check_width", "join_joint_grip_vel", "join_thpos", "joints_for",
     "split_joint_grip_vel", "split_thpos",
 ]
@@ -143,6 +145,17 @@ class LengthUnit(enum.Enum):
 
 
 _PER_METRE = {"m": 1.0, "mm": 1000.0}
+
+
+# --- the service port -----------------------------------------------------------------
+
+SERVICE_PORT = "ComRHHandWrap"
+"""The component's service port, providing the com_tool_ctrl interface."""
+SERVICE_TYPE = "com_tool_ctrl"
+"""The provided interface's type name (the IDL interface)."""
+SERVICE_INSTANCE = "com_tool_ctrl"
+"""The provider's interface instance name. rtcon pairs service ports by instance name, so
+an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
 
 
 # --- port layouts (pure) --------------------------------------------------------------

@@ -40,15 +40,13 @@ from rh_client.errors import ConnectError, NotActiveError, NotFoundError, descri
 from rh_client.naming import DEFAULT_NAMING, Naming, split_rtshell_path
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 from rh_client.ports import Tap, connect_service, find_port, nv_dict
+from rh_hardware import SERVICE_INSTANCE, SERVICE_PORT, SERVICE_TYPE
 from rh_idl import _GlobalIDL
 
 EXIT = {
     "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
     "not_active": 5, "not_found": 6, "communication": 7, "no_samples": 8,
 }
-SERVICE_PORT = "ComRHHandWrap"
-SERVICE_TYPE = "com_tool_ctrl"
-SERVICE_INSTANCE = "com_tool_ctrl"
 STATUS_PORT = "GripperStatus"
 DEFAULT_COMPONENT = "RH_HandCtrlWrapper0"
 POLL_INTERVAL = 0.01

@@ -35,6 +35,7 @@ from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
 from rh_client.orb import LOOPBACK, get_orb
 from rh_client.ports import DATA_TYPE
 from rh_client.processes import NamingService, Process, child_env, rtshell, wait_until
+from rh_hardware import SERVICE_PORT
 
 WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper0", "RHUnitSim0", "RMRCStandIn0"
 PROFILE_DATE = "2026-01-01T00:00:00"
@@ -77,7 +78,7 @@ def members(object_width=0.03, pattern="sine", overrides=None):
     group = [
         Member("RH_HandCtrlWrapper", "RH_HandCtrlWrapper", "Manipulator", WRAPPER,
                ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus"],
-               ["ComRHHandWrap"], conf_file="RH_HandCtrlWrapper.conf",
+               [SERVICE_PORT], conf_file="RH_HandCtrlWrapper.conf",
                config=TOLERANT[WRAPPER]),
         Member("rh_sim.RHUnitSim", "RHUnitSim", "Simulator", UNIT, ["JointGripVel"], ["ThPos"],
                config=dict(TOLERANT[UNIT], object_width=repr(object_width), width="0.07")),
