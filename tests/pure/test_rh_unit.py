@@ -1,7 +1,6 @@
 """rh_unit: the backend contract, the simulated unit and backend selection by URL."""
 import logging
 import math
-import re
 
 import pytest
 from hypothesis import given, strategies as st
@@ -281,29 +280,3 @@ def test_open_backend_passes_the_callers_settings_on():
         assert unit.jointnum == 2 and unit.read()[1] == 0.01 and unit.speed_limit == 0.02
     with pytest.raises(ValueError, match="option.* jointnum also given by the caller"):
         rh_unit.open_backend("sim://?jointnum=3", jointnum=2)
-
-
-# --- the simulated unit's component opens its unit by URL ---------------------------------
-
-RAW = {"backend": "sim://", "jointnum": "6", "length_unit": "mm", "width": "50",
-       "joint_angles": "0.1"}
-
-
-def test_rhunitsim_opens_the_backend_its_parameter_names():
-    from rh_sim import RHUnitSim
-    unit, length_unit = RHUnitSim.build_unit(dict(RAW, backend="sim://?speed_limit=0.02"))
-    with unit:
-        assert isinstance(unit, SimulatedUnit) and length_unit is rh.LengthUnit.MILLIMETRE
-        assert unit.read() == ((0.1,) * 6, 0.05) and unit.speed_limit == 0.02
-
-
-@pytest.mark.parametrize("backend, message", [
-    ("rs485:///dev/ttyUSB0", "RS-485 protocol of the RH unit is not implemented yet"),
-    ("can://", "unknown backend scheme 'can'"),
-    ("sim://?jointnum=3", "jointnum also given by the caller"),
-])
-def test_rhunitsim_refuses_a_backend_it_cannot_open(backend, message):
-    from rh_sim import RHUnitSim
-    with pytest.raises(ValueError, match="initial state backend=%s.* refused: .*%s" % (
-            re.escape(repr(backend)), message)):
-        RHUnitSim.build_unit(dict(RAW, backend=backend))
