@@ -19,7 +19,7 @@ test: $(STAMP)
 
 # the pure tier only (tests/pure/: no omniORB, no processes), in seconds
 test-fast: $(STAMP)
-	$(VENV)/bin/python -m pytest tests/pure
+	$(VENV)/bin/python -m pytest tests/pure --hypothesis-profile=fast
 
 bench: $(STAMP)
 	$(VENV)/bin/python -m bench

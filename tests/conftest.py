@@ -11,6 +11,8 @@ import tempfile
 
 import pytest
 
+import hypothesis_profiles  # noqa: F401  (registers the profiles --hypothesis-profile names)
+
 PURE_TIER = pathlib.Path(__file__).resolve().parent / "pure"
 
 

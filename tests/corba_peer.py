@@ -20,6 +20,7 @@ from omniORB import CORBA
 from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
 import rtsupport
+from port_samples import N, thpos  # noqa: F401  (shared by the tests that import corba_peer)
 from rh_client import ports, rtcconf
 from rh_client.orb import activate as orb_activate
 from rh_client.orb import deactivate as orb_deactivate
@@ -35,7 +36,6 @@ MODULES = {  # type name -> (module file, category, component configuration file
     UNIT: (os.path.join(REPO, "rh_sim", "RHUnitSim.py"), "Simulator", None),
     RMRC: (os.path.join(REPO, "rh_sim", "RMRCStandIn.py"), "Simulator", None),
 }
-N = 6
 DATA_TYPE = "IDL:RTC/TimedDoubleSeq:1.0"
 _TC = CORBA.TypeCode(CORBA.id(RTC.TimedDoubleSeq))
 ORB_ARGS = ["-ORBclientCallTimeOutPeriod", "10000"]
@@ -414,10 +414,6 @@ class Component:
     def path(self):
         """The rtshell path of the component."""
         return "/%s/%s.rtc" % (self.naming.address, self.instance)
-
-
-def thpos(width, angles=0.0, n=N):
-    return [angles] * n + [width]
 
 
 class Feeder:

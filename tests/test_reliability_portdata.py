@@ -5,43 +5,18 @@ straight to the InPort's ``put()``, and old-length samples after ``jointnum`` ch
 Expected everywhere: the sample is dropped and counted, the warning about it is
 rate-limited, the output keeps its last safe value (or goes to zero once the inputs are
 stale), nothing escapes (the component stays ACTIVE, no traceback) and ``put()`` answers a
-``PortStatus``."""
-import math
+``PortStatus``. (What the data path does with each bad sample, without CORBA:
+tests/pure/test_data_path.py; the bounds of plausible data: tests/pure/test_rh_hardware.py.)"""
 import re
 
 import pytest
 from rtctree.rtc import RTC, OpenRTM
 
-import gripper_logic as gl
-import rh_hardware as rh
-import rh_parameters as params
-import rh_data_path as data_path
-from rtsupport import wait_until
 from corba_peer import (
-    N, WRAPPER, Component, Injector, Tap, data_properties, encode, nv, nv_dict, orb, thpos)
+    WRAPPER, Component, Injector, Tap, data_properties, encode, nv, nv_dict, orb)
+from port_samples import BAD_SAMPLES, BAD_THPOS, GOOD_JV, GOOD_WIDTH, N, thpos
+from rtsupport import wait_until
 
-GOOD_JV = [0.1] * N
-GOOD_WIDTH = 0.035
-BAD_SAMPLES = [  # (what, values) for a port of n values: the length of JointVel
-    ("empty", lambda n: []),
-    ("n-1 values", lambda n: [0.1] * (n - 1)),
-    ("n+2 values", lambda n: [0.1] * (n + 2)),
-    ("10 000 values", lambda n: [0.1] * 10000),
-    ("NaN", lambda n: [0.1] * (n - 1) + [math.nan]),
-    ("+inf", lambda n: [math.inf] + [0.1] * (n - 1)),
-    ("-inf", lambda n: [0.1] * (n - 1) + [-math.inf]),
-    ("huge", lambda n: [1e300] * n),
-    ("beyond max double after scaling", lambda n: [1.7e308] * n),
-    ("too fast to be real", lambda n: [0.1] * (n - 1) + [50.0]),
-]
-BAD_THPOS = [  # (what, values) of n+1 values
-    (what, lambda n, f=f: f(n + 1)) for what, f in BAD_SAMPLES if what != "too fast to be real"
-] + [
-    ("width NaN", lambda n: [0.0] * n + [math.nan]),
-    ("width 1e6 m", lambda n: [0.0] * n + [1e6]),
-    ("width below the stroke", lambda n: [0.0] * n + [-50.0]),
-    ("angle 1e300 rad", lambda n: [1e300] + [0.0] * (n - 1) + [GOOD_WIDTH]),
-]
 GARBAGE = [  # (what, octets()): built once the ORB exists (cdrMarshal needs it)
     ("two bytes", lambda: b"\x01\x02"),
     ("nothing", lambda: b""),
@@ -50,58 +25,6 @@ GARBAGE = [  # (what, octets()): built once the ORB exists (cdrMarshal needs it)
     ("a truncated sample", lambda: encode([0.1] * N)[:-3]),
     ("noise", lambda: bytes(range(256)) * 4),
 ]
-
-
-# ---- without CORBA: the bounds of plausible data ---------------------------------------
-
-@pytest.mark.parametrize("values, index", [([0.0, 7.0, 0.0], 1), ([-1e300], 0)])
-def test_check_magnitude_names_the_first_value_beyond_the_bound(values, index):
-    with pytest.raises(rh.PortDataError, match=r"JointVel\[%d\] = .* beyond the plausible" % index):
-        rh.check_magnitude(values, "JointVel", 2 * math.pi)
-    rh.check_magnitude([2 * math.pi, -2 * math.pi, 0.0], "JointVel", 2 * math.pi)
-    rh.check_magnitude([0.0, 1e300], "ThPos", 1.0, count=1)   # only the first count values
-
-
-@pytest.mark.parametrize("width, ok", [(0.0, True), (0.07, True), (-0.005, True), (0.079, True),
-                                       (-0.011, False), (0.081, False), (1e300, False)])
-def test_check_width_takes_the_stroke_with_a_margin(width, ok):
-    if ok:
-        rh.check_width(width, "ThPos", 6)
-    else:
-        with pytest.raises(rh.PortDataError, match=r"ThPos\[6\]: width .* outside the stroke"):
-            rh.check_width(width, "ThPos", 6)
-
-
-def _path(unit="m"):
-    raw = dict(params.DEFAULT_RAW, length_unit=unit, max_width="70" if unit == "mm" else "0.07",
-               grip_vel="10" if unit == "mm" else "0.01",
-               tolerance="0.5" if unit == "mm" else "0.0005",
-               stall_distance="0.5" if unit == "mm" else "0.0005")
-    s = params.parse_settings(raw)
-    logic = gl.GripperLogic(s.gripper)
-    logic.enable()
-    return data_path.DataPath(logic, s)
-
-
-@pytest.mark.parametrize("what, make", BAD_SAMPLES, ids=[b[0] for b in BAD_SAMPLES])
-def test_the_data_path_drops_each_bad_joint_velocity_sample(what, make):
-    path = _path()
-    assert path.take_jointvel(GOOD_JV, 0.0)
-    assert not path.take_jointvel(make(N), 0.001)
-    path.step(0.002, 0.001, None)
-    assert path.joint_grip_vel == GOOD_JV + [0.0]     # the last good sample stays in use
-    assert path.dropped == {"ThPos": 0, "JointVel": 1}
-
-
-@pytest.mark.parametrize("what, make", BAD_THPOS, ids=[b[0] for b in BAD_THPOS])
-@pytest.mark.parametrize("unit", ["m", "mm"])
-def test_the_data_path_drops_each_bad_thpos_sample(what, make, unit):
-    path = _path(unit)
-    good = thpos(GOOD_WIDTH * (1000 if unit == "mm" else 1), 0.25)
-    assert path.take_thpos(good, 0.0)
-    assert not path.take_thpos(make(N), 0.001)
-    assert path.th == [0.25] * N and path.width == pytest.approx(GOOD_WIDTH)
-    assert path.dropped == {"ThPos": 1, "JointVel": 0}
 
 
 # ---- a real component process, a real peer -------------------------------------------

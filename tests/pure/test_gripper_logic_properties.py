@@ -16,9 +16,10 @@ from gripper_logic import (
     Reason,
     Result,
 )
+from hypothesis_profiles import examples
 
 EPS = 1e-12
-SETTINGS = settings(max_examples=150, deadline=None, database=None)
+SETTINGS = settings(max_examples=examples(150), deadline=None, database=None)
 
 
 @st.composite

@@ -169,3 +169,23 @@ def test_check_finite_names_port_and_first_bad_index(values, index):
 def test_check_finite_rejects_non_numbers():
     with pytest.raises(PortDataError, match=r"JointVel\[1\] is not a number"):
         rh.check_finite([0.0, "1.0"], "JointVel")
+
+
+# --- the bounds of plausible data ---------------------------------------------------
+
+@pytest.mark.parametrize("values, index", [([0.0, 7.0, 0.0], 1), ([-1e300], 0)])
+def test_check_magnitude_names_the_first_value_beyond_the_bound(values, index):
+    with pytest.raises(rh.PortDataError, match=r"JointVel\[%d\] = .* beyond the plausible" % index):
+        rh.check_magnitude(values, "JointVel", 2 * math.pi)
+    rh.check_magnitude([2 * math.pi, -2 * math.pi, 0.0], "JointVel", 2 * math.pi)
+    rh.check_magnitude([0.0, 1e300], "ThPos", 1.0, count=1)   # only the first count values
+
+
+@pytest.mark.parametrize("width, ok", [(0.0, True), (0.07, True), (-0.005, True), (0.079, True),
+                                       (-0.011, False), (0.081, False), (1e300, False)])
+def test_check_width_takes_the_stroke_with_a_margin(width, ok):
+    if ok:
+        rh.check_width(width, "ThPos", 6)
+    else:
+        with pytest.raises(rh.PortDataError, match=r"ThPos\[6\]: width .* outside the stroke"):
+            rh.check_width(width, "ThPos", 6)
