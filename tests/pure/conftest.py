@@ -1,6 +1,6 @@
 """The pure tier: the gripper logic, the hardware contract, the simulated unit, the
-parameters and the data path, in plain Python. A run of only these tests must not import omniORB (so they run, and fail, on their
-own, in seconds): checked after the last of them."""
+parameters and the data path, in plain Python. A run of only these tests must not import
+omniORB (so they run, and fail, on their own, in seconds): checked after the last of them."""
 import sys
 
 import pytest
