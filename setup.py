@@ -41,6 +41,12 @@ class EggInfoWithStubs(egg_info):
         super().run()
 
 
+DEMO = ["matplotlib"]   # rh-demo's PNG plot (imported where the plot is drawn)
+BENCH = ["numpy"]       # bench/'s statistics
+TEST = ["pytest", "pytest-timeout", "hypothesis"] + DEMO + BENCH   # the suite runs both
+CHECKS = ["ruff", "mypy"]
+EXTRAS = {"demo": DEMO, "bench": BENCH, "test": TEST, "dev": TEST + CHECKS}
+
 setup(
     name="rh-handctrlwrapper",
     version="0.1.0",
@@ -59,10 +65,8 @@ setup(
         "rtshell-aist>=4.2.10",
         "rtsprofile-aist>=4.1.6",
         "PyYAML",  # rtsprofile (rtcryo/rtresurrect) imports yaml without declaring it
-        "numpy",
-        "matplotlib",  # the demo's PNG plot
     ],
-    extras_require={"test": ["pytest", "pytest-timeout", "hypothesis"]},
+    extras_require=EXTRAS,
     entry_points={
         "console_scripts": [
             "rtmlite-rtcd = rtmlite.rtcd:run",
