@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import os
 import signal
 import subprocess
@@ -272,6 +273,9 @@ def _main(argv):
     parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
                         help="width of the simulated object [m] (default %(default)s)")
     args = parser.parse_args(argv)
+    if importlib.util.find_spec("matplotlib") is None:   # before the run, not after it
+        parser.error("run.png needs matplotlib: pip install 'rh-handctrlwrapper[demo]' "
+                     "(make demo installs it)")
     previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return run(args)
