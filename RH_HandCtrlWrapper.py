@@ -32,9 +32,19 @@ import gripper_logic as gl
 import rh_hardware as rh
 from rh_data_path import STATUS_FIELDS, DataPath
 from rh_idl import _GlobalIDL__POA
-from rh_parameters import (ACTIVATION_PARAMS, DEFAULT_RAW, LENGTH_UNIT_PARAMS,
-                           PARAMETER_NAMES, PARAMETERS, SettingsError, in_unit,
-                           parse_settings, parse_value, refusal, spec_list)
+from rh_parameters import (
+    ACTIVATION_PARAMS,
+    DEFAULT_RAW,
+    LENGTH_UNIT_PARAMS,
+    PARAMETER_NAMES,
+    PARAMETERS,
+    SettingsError,
+    in_unit,
+    parse_settings,
+    parse_value,
+    refusal,
+    spec_list,
+)
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RH_HandCtrlWrapper")
@@ -69,7 +79,7 @@ class ComToolCtrl(_GlobalIDL__POA.com_tool_ctrl):
     INTERNAL_ERROR (4), queries -1, as the spec's "abnormal end".
     """
 
-    def __init__(self, component: "RH_HandCtrlWrapper"):
+    def __init__(self, component: RH_HandCtrlWrapper):
         self._component = component
 
     def _call(self, what: str, failure: int) -> int:

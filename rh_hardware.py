@@ -21,8 +21,8 @@ from __future__ import annotations
 import enum
 import math
 import operator
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 __all__ = [
     "GRIP_FORCE_N", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import gripper_logic as gl
 import rh_hardware as rh
-
 
 MAX_SECONDS = 3600.0
 """The longest time any time parameter may give: an hour. Beyond it a value is a typo, and

@@ -21,7 +21,7 @@ import abc
 import importlib
 import logging
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from urllib.parse import parse_qsl, urlsplit
 
 import rh_hardware as rh

@@ -98,6 +98,7 @@ def run(settings, variant):
 def micro(writes=20000, rounds=7):
     """Seconds per OutPort.write without and with an observer (min over rounds)."""
     from rtctree.rtc import RTC
+
     from rtmlite import orb
     from rtmlite.dataports import InPort, OutPort
     from rtmlite.observer import ObserverHub

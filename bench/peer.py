@@ -22,7 +22,7 @@ from array import array
 
 import numpy as np
 
-from rtmlite.runtime import OpenRTM_aist, RTC
+from rtmlite.runtime import RTC, OpenRTM_aist
 
 DIGITS = 3           # joints that carry the sequence number
 BASE = 1000          # values per joint: digit / BASE

@@ -3,8 +3,7 @@ ports, activate, change the EC rate -- the calls rtcon/rtact make, without payin
 rtshell start-up per call."""
 import time
 
-from omniORB import CORBA
-from omniORB import any as corba_any
+from omniORB import CORBA, any as corba_any
 from rtctree.rtc import RTC, SDOPackage
 
 from rh_client.errors import RTCError

@@ -29,8 +29,7 @@ import statistics
 import sys
 import time
 
-from rh_client import codes
-from rh_client import system as rhsystem
+from rh_client import codes, system as rhsystem
 from rh_client.cli import Gripper
 from rh_client.orb import exit_process, get_orb, shutdown_orb
 from rh_client.ports import Samples, Tap, nv_dict

@@ -21,8 +21,7 @@ import subprocess
 import sys
 import time
 
-from rh_client import codes
-from rh_client import system as rhsystem
+from rh_client import codes, system as rhsystem
 from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb

@@ -10,8 +10,8 @@ import logging
 import uuid
 
 from omniORB import CORBA, PortableServer
-
 from rtctree.rtc import RTC
+
 from rtmlite import nvutil, orb
 from rtmlite.portbase import PortBase
 

@@ -21,11 +21,15 @@ import time
 
 import omniORB
 from omniORB import CORBA
-
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
+
 from rtmlite import cdr, nvutil, orb
-from rtmlite.listeners import ConnectorDataListenerType as DataEvent, ConnectorInfo, \
-    ConnectorListenerType as Event, ListenerTable
+from rtmlite.listeners import (
+    ConnectorDataListenerType as DataEvent,
+    ConnectorInfo,
+    ConnectorListenerType as Event,
+    ListenerTable,
+)
 from rtmlite.portbase import PortBase, set_call_timeout
 from rtmlite.ratelimit import RateLimitedLog
 

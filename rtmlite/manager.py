@@ -22,11 +22,20 @@ import time
 from omniORB import CORBA
 from rtctree.rtc import RTC
 
-from rtmlite import naming
-from rtmlite import orb as _orb
-from rtmlite.managerconfig import (INHERITED_KEYS, LOG_LEVELS, OPENRTM_VERSION, RTMLITE_VERSION,
-                                   ConfigError, ManagerError, load_config, orb_args, split_list,
-                                   to_bool, unsupported_settings)
+from rtmlite import naming, orb as _orb
+from rtmlite.managerconfig import (
+    INHERITED_KEYS,
+    LOG_LEVELS,
+    OPENRTM_VERSION,
+    RTMLITE_VERSION,
+    ConfigError,
+    ManagerError,
+    load_config,
+    orb_args,
+    split_list,
+    to_bool,
+    unsupported_settings,
+)
 from rtmlite.properties import Properties
 
 log = logging.getLogger(__name__)

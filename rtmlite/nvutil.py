@@ -6,7 +6,6 @@ never rebuilt, so keys we do not know travel back untouched (§4.4: rtcryo saves
 whole list and rtresurrect replays it).
 """
 from omniORB import CORBA
-
 from rtctree.rtc import RTC, SDOPackage
 
 

@@ -42,7 +42,11 @@ from omniORB import CORBA
 from rtctree.rtc import RTC
 
 from rtmlite import nvutil
-from rtmlite.listeners import ConnectorDataListener, ConnectorDataListenerType, ConnectorListenerStatus
+from rtmlite.listeners import (
+    ConnectorDataListener,
+    ConnectorDataListenerType,
+    ConnectorListenerStatus,
+)
 from rtmlite.portbase import set_call_timeout
 from rtmlite.properties import yes_no
 

@@ -15,8 +15,8 @@ import threading
 import uuid
 
 import omniORB
-
 from rtctree.rtc import RTC, RTC__POA
+
 from rtmlite import nvutil, orb
 from rtmlite.properties import yes_no
 

@@ -29,8 +29,9 @@ def select(choice=None):
                               "it, or use %s=embedded for the project's runtime"
                               % (ENV_VAR, err, ENV_VAR)) from err
         return openrtm, importlib.import_module("RTC")
-    import rtmlite
     from rtctree.rtc import RTC
+
+    import rtmlite
     return rtmlite, RTC
 
 

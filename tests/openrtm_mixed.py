@@ -15,8 +15,7 @@ import subprocess
 import pytest
 
 import rtsupport
-from rh_client import rtcconf
-from rh_client import system as rhsystem
+from rh_client import rtcconf, system as rhsystem
 from system_probes import OBJECT, RMRC, UNIT, WRAPPER
 
 OPENRTM_PYTHON = os.environ.get("RH_OPENRTM_PYTHON") or "/opt/openrtm-venv/bin/python"
@@ -24,7 +23,7 @@ COMPONENT = os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.py")
 COMPONENT_CONF = os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.conf")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def problem():
     """Why the OpenRTM interpreter cannot run the component (None: it can); asked once."""
     if not os.path.exists(OPENRTM_PYTHON):

@@ -5,11 +5,9 @@ rh_client System, or anything with its ``naming`` and ``path_of``)."""
 import time
 
 import rtsupport
-from rh_client import cli
-from rh_client import codes
+from rh_client import cli, codes, system as rhsystem
 from rh_client.naming import Naming
 from rh_client.ports import Samples, Tap, find_port
-from rh_client import system as rhsystem
 
 N = 6
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC

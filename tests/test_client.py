@@ -12,10 +12,8 @@ import threading
 import pytest
 
 import rtsupport
-from rh_client import cli
-from rh_client import codes
+from rh_client import cli, codes, system as rhsystem
 from rh_client.orb import endpoint_for, get_orb
-from rh_client import system as rhsystem
 from system_probes import connectors
 
 WRAPPER = rhsystem.WRAPPER

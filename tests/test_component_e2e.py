@@ -7,17 +7,28 @@ import sys
 import time
 
 import pytest
+from rtctree.rtc import OpenRTM
 
 import openrtm_mixed
 import rtsupport
-from rh_client import cli
-from rh_client import codes
+from rh_client import cli, codes, system as rhsystem
 from rh_client.ports import Injector, find_port
-from rh_client import system as rhsystem
-from rtctree.rtc import OpenRTM
 from system_probes import (
-    GRIP_VEL, MAX_WIDTH, N, OBJECT, RMRC, SLACK, STALL_TIME, UNIT, WRAPPER, closing_speed,
-    component, service, tap, wait_standby)
+    GRIP_VEL,
+    MAX_WIDTH,
+    OBJECT,
+    RMRC,
+    SLACK,
+    STALL_TIME,
+    UNIT,
+    WRAPPER,
+    N,
+    closing_speed,
+    component,
+    service,
+    tap,
+    wait_standby,
+)
 
 
 def start(naming_service, tmp_path, object_width=OBJECT, pattern="zero", overrides=None,

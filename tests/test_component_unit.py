@@ -10,9 +10,9 @@ import logging
 import pytest
 
 import gripper_logic as gl
+import RH_HandCtrlWrapper as w
 import rh_hardware as rh
 import rh_parameters as params
-import RH_HandCtrlWrapper as w
 
 N = 6
 DT = 0.001

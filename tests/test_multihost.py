@@ -21,8 +21,7 @@ import time
 import pytest
 
 import rtsupport
-from rh_client import cli, codes, netns, processes, rtcconf
-from rh_client import system as rhsystem
+from rh_client import cli, codes, netns, processes, rtcconf, system as rhsystem
 from rh_client.system import RMRC, UNIT, WRAPPER
 
 NAMING = "198.18.0.1:2809"

@@ -12,9 +12,7 @@ Real processes, real omniNames, real rtcon/rtact, then a grasp through com_tool_
 import pytest
 
 import rtsupport
-from rh_client import cli, codes
-from rh_client import rtc as rtclib
-from rh_client import system as rhsystem
+from rh_client import cli, codes, rtc as rtclib, system as rhsystem
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 OPENRTM1 = {"port.data_type_form": "openrtm1"}

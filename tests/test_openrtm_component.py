@@ -23,8 +23,7 @@ import pytest
 
 import rtsupport
 from openrtm_mixed import LAUNCHERS, OPENRTM_PYTHON, env_for, problem, start_mixed, stop_mixed
-from rh_client import cli
-from rh_client import codes
+from rh_client import cli, codes
 from system_probes import WRAPPER, closing_speed, connectors, service, wait_standby
 
 EXIT = cli.EXIT

@@ -10,8 +10,8 @@ import RH_HandCtrlWrapper as w
 import rh_hardware as rh
 import rh_parameters as params
 import rh_unit
-from rtsupport import rtshell, wait_until
 from corba_peer import WRAPPER, Component, Injector, Tap, service, thpos
+from rtsupport import rtshell, wait_until
 
 BAD = [  # (parameter, value, why: a regular expression of how the message says it)
     ("max_width", "-0.01", "must be > 0"),

@@ -10,8 +10,8 @@ import pytest
 from rtctree.rtc import RTC
 
 import gripper_logic as gl
+from corba_peer import FAULT_WIDTH, WRAPPER, Component, Feeder, Injector, N, Tap, service, thpos
 from rtsupport import wait_until
-from corba_peer import FAULT_WIDTH, N, WRAPPER, Component, Feeder, Injector, Tap, service, thpos
 
 RATE = 2000.0          # Hz: fast cycles; the logic is rate-independent
 CYCLES = 1000

@@ -17,9 +17,8 @@ from rtctree.rtc import RTC
 
 import gripper_logic as gl
 import rtsupport
+from corba_peer import RMRC, UNIT, WRAPPER, Component, Feeder, N, Tap, link, resolve, service, thpos
 from rtsupport import wait_until
-from corba_peer import (
-    N, RMRC, UNIT, WRAPPER, Component, Feeder, Tap, link, resolve, service, thpos)
 
 TIMEOUT = 0.1     # s: the wrapper's default jointvel_timeout and width_timeout
 SLACK = 0.25      # s: scheduling of three busy processes on a small, shared machine

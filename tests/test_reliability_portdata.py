@@ -12,8 +12,7 @@ import re
 import pytest
 from rtctree.rtc import RTC, OpenRTM
 
-from corba_peer import (
-    WRAPPER, Component, Injector, Tap, data_properties, encode, nv, nv_dict, orb)
+from corba_peer import WRAPPER, Component, Injector, Tap, data_properties, encode, nv, nv_dict, orb
 from port_samples import BAD_SAMPLES, BAD_THPOS, GOOD_JV, GOOD_WIDTH, N, thpos
 from rtsupport import wait_until
 

@@ -11,8 +11,8 @@ from omniORB import CORBA
 from rtctree.rtc import RTC
 
 import gripper_logic as gl
-from rtsupport import wait_until
 from corba_peer import FAULT_WIDTH, UNIT, WRAPPER, Component, Injector, Tap, link, service, thpos
+from rtsupport import wait_until
 
 OPS = ("gripper_open", "gripper_close", "gripper_stop", "get_cond", "get_mode")
 ANSWERS = {  # what each operation may answer once the width is known, while ACTIVE

@@ -8,8 +8,8 @@ import re
 import pytest
 from rtctree.rtc import RTC
 
+from corba_peer import UNIT, WRAPPER, Component, N, Tap, link, service
 from rtsupport import rtshell, wait_until
-from corba_peer import N, UNIT, WRAPPER, Component, Tap, link, service
 
 GRIP_VEL, HOLD_VEL, OBJECT = 0.01, 0.005, 0.03
 REFUSED = [  # (parameter, value, how the refusal says why)

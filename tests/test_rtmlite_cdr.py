@@ -4,9 +4,9 @@ import struct
 import pytest
 from hypothesis import given, strategies as st
 from omniORB import CORBA
+from rtctree.rtc import RTC
 
 from cdr_vectors import CXX_BIG, CXX_LITTLE, TDS_BIG, TDS_LITTLE, masked, tds
-from rtctree.rtc import RTC
 from rtmlite import cdr, orb
 
 

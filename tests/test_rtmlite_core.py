@@ -14,8 +14,8 @@ import time
 import pytest
 from hypothesis import given, strategies as st
 from omniORB import CORBA
-
 from rtctree.rtc import RTC, RTC__POA, SDOPackage
+
 from rtmlite import orb
 from rtmlite.config import ConfigAdmin, string_to
 from rtmlite.properties import Properties
@@ -943,6 +943,7 @@ orb.shutdown()
 
 def test_rtshell_against_a_component_in_another_process(naming_service, processes):
     import sys
+
     from rtsupport import rtshell
     child = processes.start([sys.executable, "-c", CHILD, naming_service.address], name="coreprobe")
     wait_until(lambda: "READY" in child.output() or not child.alive(), 20, what="child ready")

@@ -7,14 +7,10 @@ import pytest
 from rtctree.rtc import RTC, SDOPackage__POA
 
 import rtsupport
-from rtmlite import manager as mgr_mod
-from rtmlite import managerconfig
-from rtmlite import naming
-from rtmlite import orb as rtorb
+from rtmlite import manager as mgr_mod, managerconfig, naming, orb as rtorb
 from rtmlite.manager import Manager
 from rtmlite.managerconfig import ConfigError
 from rtmlite.properties import Properties
-
 
 # ---- pure helpers ---------------------------------------------------------------
 
@@ -436,8 +432,8 @@ def test_log_level_names_map_to_logging():
 # ---- runtime selection ------------------------------------------------------------
 
 def test_runtime_selection(monkeypatch):
-    from rtmlite import runtime
     import rtmlite
+    from rtmlite import runtime
     assert runtime.select("embedded")[0] is rtmlite
     assert runtime.select("embedded")[1] is RTC
     with pytest.raises(ValueError, match="RH_RTM_RUNTIME"):

@@ -14,7 +14,6 @@ import time
 import omniORB
 import pytest
 from omniORB import CORBA
-
 from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
 import cdr_vectors as vectors

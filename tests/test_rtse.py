@@ -20,11 +20,10 @@ import uuid
 
 import pytest
 from omniORB import CORBA
+from rtctree.rtc import RTC, SDOPackage
 
 import rtsupport
-from rh_client import rtc as rtclib
-from rh_client import system as rhsystem
-from rtctree.rtc import RTC, SDOPackage
+from rh_client import rtc as rtclib, system as rhsystem
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 INSTANCES = (WRAPPER, UNIT, RMRC)

@@ -11,11 +11,11 @@ observer registration. Skipped unless an interpreter with OpenRTM_aist is availa
 (see test_openrtm_component)."""
 import pytest
 from omniORB import CORBA
+from rtctree.rtc import SDOPackage
 
 import rtsupport
 import test_openrtm_component as openrtm
 from rh_client import rtc as rtclib
-from rtctree.rtc import SDOPackage
 from test_rtse import Poll, apply, make_observer, nv_dict, observer_stubs, rtse_observer_profile  # noqa: F401
 
 pytestmark = openrtm.pytestmark

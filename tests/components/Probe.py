@@ -19,7 +19,7 @@ import sys
 from omniORB import CORBA
 
 from rh_idl import _GlobalIDL, _GlobalIDL__POA
-from rtmlite.runtime import OpenRTM_aist, RTC
+from rtmlite.runtime import RTC, OpenRTM_aist
 
 probe_spec = ["implementation_id", "Probe",
               "type_name", "Probe",

@@ -10,7 +10,6 @@ import rh_unit
 from rh_hardware import PortDataError
 from rh_unit import SimulatedUnit
 
-
 # --- the backend contract -------------------------------------------------------------
 
 class RecordingBackend(rh_unit.HardwareBackend):
