@@ -143,7 +143,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
     # lifecycle ------------------------------------------------------------------------
 
     def onInitialize(self):
-        for p, holder in zip(PARAMETERS, self._holders):
+        for p, holder in zip(PARAMETERS, self._holders, strict=True):
             self.bindParameter(p.name, holder, p.default)
         self.addInPort("JointVel", self._jointvel_in)
         self.addInPort("ThPos", self._thpos_in)
@@ -298,7 +298,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         The layout parameters (jointnum, length_unit) are taken only at activation; the
         first activation fails without a valid layout. Returns False only then.
         """
-        raw = {name: str(holder[0]) for name, holder in zip(PARAMETER_NAMES, self._holders)}
+        raw = {name: str(holder[0]) for name, holder in zip(PARAMETER_NAMES, self._holders, strict=True)}
         self._seen = [holder[0] for holder in self._holders]
         in_force = self._in_force
         candidate = dict(raw)

@@ -145,7 +145,7 @@ class HardwareBackend(abc.ABC):
     def _step_internal(self, dt: float) -> None:
         """dt already validated."""
 
-    def _close_internal(self) -> None:
+    def _close_internal(self) -> None:  # noqa: B027  (optional: most backends hold nothing)
         """Release resources; called once. Nothing to release by default."""
 
 
@@ -170,7 +170,7 @@ class SimulatedUnit(HardwareBackend):
             joint_angles = (0.0,) * self.jointnum
         rh.check_length(joint_angles, self.jointnum, "joint_angles", f"jointnum={self.jointnum}")
         rh.check_finite(joint_angles, "joint_angles")
-        for joint, angle in zip(self._joints, joint_angles):
+        for joint, angle in zip(self._joints, joint_angles, strict=True):
             if not joint.lower_limit <= angle <= joint.upper_limit:
                 raise ValueError(f"joint_angles: {joint.name}={angle!r} rad is outside "
                                  f"[{joint.lower_limit!r}, {joint.upper_limit!r}]")
@@ -237,7 +237,7 @@ class SimulatedUnit(HardwareBackend):
 
     def _step_internal(self, dt):
         angles = self._angles
-        for index, (joint, velocity) in enumerate(zip(self._joints, self._joint_velocities)):
+        for index, (joint, velocity) in enumerate(zip(self._joints, self._joint_velocities, strict=True)):
             angles[index] = min(max(angles[index] + velocity * dt, joint.lower_limit),
                                 joint.upper_limit)
         width = self._width + self._gripper_velocity * dt

@@ -161,7 +161,7 @@ def table(results, ours="embedded", theirs="openrtm"):
                      _fmt(c["ours/theirs"]), _fmt(c["ours/bare"]), mark))
     widths = [max(len(str(row[i])) for row in rows + [header]) for i in range(len(header))]
     lines = ["  ".join(str(cell).ljust(w) if i < 2 else str(cell).rjust(w)
-                       for i, (cell, w) in enumerate(zip(row, widths))).rstrip()
+                       for i, (cell, w) in enumerate(zip(row, widths, strict=True))).rstrip()
              for row in [header] + rows]
     lines.insert(1, "-" * len(lines[0]))
     lines.append("")

@@ -38,7 +38,9 @@ class Recorder:
     """The three streams of the run, each a Samples record: (arrival time, value)."""
 
     def __init__(self, t0, jointnum=6):
-        last = (lambda s: s.data[jointnum] if len(s.data) > jointnum else None)
+        def last(s):
+            return s.data[jointnum] if len(s.data) > jointnum else None
+
         self.t0 = t0
         self.streams = {"width": Samples(last), "velocity": Samples(last),
                         "status": Samples(lambda s: tuple(s.data))}

@@ -44,7 +44,7 @@ def find_port(rtc, port_name):
         names = [p.get_port_profile().name for p in ports]
     except CORBA.Exception as err:
         raise NotFoundError("the component does not answer: %s" % describe(err)) from err
-    for port, full in zip(ports, names):
+    for port, full in zip(ports, names, strict=True):
         if full == port_name or full.rpartition(".")[2] == port_name:
             return port
     raise NotFoundError("the component has no port %s (it has %s)" % (

@@ -126,7 +126,7 @@ def parse_component_args(comp_args):
         if len(fields) != 6 or fields[0] != "RTC":
             raise ValueError("invalid component id %r: want RTC:vendor:category:"
                              "implementation_id:language:version" % head)
-        for key, value in zip(_COMPONENT_ID_FIELDS, fields[1:]):
+        for key, value in zip(_COMPONENT_ID_FIELDS, fields[1:], strict=True):
             comp_id.setProperty(key, value)
     else:
         comp_id.setProperty("implementation_id", head.strip())

@@ -172,7 +172,8 @@ def load_config(argv):
         except (OSError, UnicodeDecodeError) as err:
             raise ConfigError("cannot read configuration file %s: %s" % (path, err)) from err
     uname = os.uname()
-    for key, value in zip(("os.name", "os.hostname", "os.release", "os.version", "os.arch"), uname):
+    for key, value in zip(("os.name", "os.hostname", "os.release", "os.version", "os.arch"), uname,
+                          strict=True):
         config.setProperty(key, value)
     config.setProperty("manager.pid", str(os.getpid()))
     config.mergeProperties(overrides)

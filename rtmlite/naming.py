@@ -93,7 +93,8 @@ class NameServer:
         try:
             self._call(self._bind, to_name(path), obj)
         except _NAMING_FAILURES as err:
-            raise NamingError("naming service %s: binding %s failed (%s)" % (self.address, path, _describe(err))) from err
+            raise NamingError("naming service %s: binding %s failed (%s)"
+                              % (self.address, path, _describe(err))) from err
 
     def _bind(self, name, obj):
         context = self._root()
@@ -104,7 +105,7 @@ class NameServer:
                 context = context.resolve([component])._narrow(CosNaming.NamingContext)
                 if context is None:
                     raise NamingError("%s.%s on %s is bound but is not a naming context"
-                                      % (component.id, component.kind, self.address))
+                                      % (component.id, component.kind, self.address)) from None
         context.rebind(name[-1:], obj)
 
     def unbind(self, path):
@@ -114,7 +115,8 @@ class NameServer:
         except CosNaming.NamingContext.NotFound:
             pass
         except _NAMING_FAILURES as err:
-            raise NamingError("naming service %s: unbinding %s failed (%s)" % (self.address, path, _describe(err))) from err
+            raise NamingError("naming service %s: unbinding %s failed (%s)"
+                              % (self.address, path, _describe(err))) from err
 
     def resolve(self, path):
         """The object bound at path, or None when nothing is bound there."""
@@ -123,7 +125,8 @@ class NameServer:
         except CosNaming.NamingContext.NotFound:
             return None
         except _NAMING_FAILURES as err:
-            raise NamingError("naming service %s: resolving %s failed (%s)" % (self.address, path, _describe(err))) from err
+            raise NamingError("naming service %s: resolving %s failed (%s)"
+                              % (self.address, path, _describe(err))) from err
 
     def is_bound(self, path, obj):
         """True if path is bound to (an object equivalent to) obj."""

@@ -7,6 +7,8 @@ the helpers that need it (rtsupport, corba_peer, rh_client) are imported in the 
 import os
 import pathlib
 import shutil
+import subprocess
+import sys
 import tempfile
 
 import pytest
@@ -98,3 +100,34 @@ def module_processes(client_orb):
     started = rtsupport.Processes()
     yield started
     started.stop_all()
+
+
+# ---- RTSystemEditor's ComponentObserver (test_rtse, test_rtse_openrtm) -------------------
+
+OBSERVER_IDL = """
+module OpenRTM {
+  enum StatusKind { COMPONENT_PROFILE, RTC_STATUS, EC_STATUS, PORT_PROFILE, CONFIGURATION,
+                    HEARTBEAT, STATUS_KIND_NUM };
+  interface ComponentObserver {
+    oneway void update_status(in StatusKind status_kind, in string hint);
+  };
+};
+"""
+
+
+@pytest.fixture(scope="module")
+def observer_stubs(tmp_path_factory):
+    """OpenRTM's ComponentObserver stubs (its operation, as RTSE implements it), by omniidl."""
+    import rtsupport
+    directory = tmp_path_factory.mktemp("observer-idl")
+    idl = directory / "ComponentObserver_OpenRTM.idl"
+    idl.write_text(OBSERVER_IDL)
+    subprocess.run([os.path.join(rtsupport.BIN, "omniidl"), "-bpython", "-Wbpackage=rtse_stubs",
+                    "-C", str(directory), str(idl)], check=True, capture_output=True)
+    sys.path.insert(0, str(directory))
+    try:
+        import rtse_stubs.OpenRTM as stubs
+        import rtse_stubs.OpenRTM__POA as skeletons
+    finally:
+        sys.path.remove(str(directory))
+    return stubs, skeletons

@@ -95,7 +95,7 @@ def test_wait_reports_the_grasp_and_how_motions_end(orb, whole):
                      r"object of 0\.03 m\)", output), output
     result = {}
     waiter = threading.Thread(target=lambda: result.update(
-        zip(("status", "output"), gripper(naming, "open", "--wait"))))
+        zip(("status", "output"), gripper(naming, "open", "--wait"), strict=True)))
     waiter.start()
     rtsupport.wait_until(lambda: gripper(naming, "mode")[1].startswith("1 OPENING"),
                          what="opening")

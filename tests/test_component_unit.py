@@ -23,7 +23,7 @@ LIMIT = rh.GRIPPER_SPEED_LIMIT_M_S
 
 def test_spec_defaults_are_the_tables_and_the_logics():
     spec = w.rh_handctrlwrapper_spec
-    pairs = dict(zip(spec[0::2], spec[1::2]))
+    pairs = dict(zip(spec[0::2], spec[1::2], strict=False))   # the last "" unpaired
     for p in params.PARAMETERS:
         assert pairs["conf.default." + p.name] == p.default
         assert pairs["conf.__type__." + p.name] == p.type

@@ -395,7 +395,7 @@ def test_link_outage_with_supervisor_heals_within_2s(deployment, seconds):
     final = deployment.connectors()
     remade = deployment.remade()
     wired_at = []
-    for spec, (src, dst) in final.items():
+    for src, dst in final.values():
         (connector_id,) = set(src) & set(dst)
         wired_at.append(remade.get(connector_id, t_back))   # not remade: it survived
     print("outage %d s: wired again %.2f s after the link came back" % (

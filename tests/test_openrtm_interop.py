@@ -40,7 +40,7 @@ def pair(tmp_path, fresh_naming_service, processes):
                                          env=env_for(runtime), name=runtime)
         paths[runtime] = "/%s/%s.host_cxt/Probe0.rtc" % (fresh_naming_service.address, runtime)
     for runtime in RUNTIMES:
-        wait_until(lambda: rtshell("rtcat", paths[runtime], check=False).returncode == 0, 30,
+        wait_until(lambda runtime=runtime: rtshell("rtcat", paths[runtime], check=False).returncode == 0, 30,
                    interval=0.5, what="%s Probe0 registered" % runtime)
     yield procs, paths
     for runtime in RUNTIMES:
@@ -63,9 +63,10 @@ def test_data_both_ways(pair):
     procs, paths = pair
     connect_both_ways_and_activate(paths, "out", "in")
     for runtime in RUNTIMES:
-        wait_until(lambda: output_has(procs[runtime], "PROBE Probe0 received ["), 10,
+        wait_until(lambda runtime=runtime: output_has(procs[runtime], "PROBE Probe0 received ["), 10,
                    what="data arriving at the %s Probe" % runtime)
-        line = next(l for l in procs[runtime].output().splitlines() if "PROBE Probe0 received [" in l)
+        line = next(text for text in procs[runtime].output().splitlines()
+                    if "PROBE Probe0 received [" in text)
         values = eval(line.split("received ")[1])
         assert len(values) == 2 and values[1] == 2.0 and values[0] >= 1.0, line
 
@@ -74,6 +75,7 @@ def test_service_call_each_way(pair):
     procs, paths = pair
     connect_both_ways_and_activate(paths, "req", "svc")
     for runtime in RUNTIMES:
-        wait_until(lambda: output_has(procs[runtime], "PROBE Probe0 called get_mode -> 1"), 10,
+        wait_until(lambda runtime=runtime: output_has(procs[runtime], "PROBE Probe0 called get_mode -> 1"),
+                   10,
                    what="the %s Probe's service call" % runtime)
         assert "PROBE Probe0 served get_mode" in procs[runtime].output()

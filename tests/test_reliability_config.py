@@ -67,7 +67,8 @@ def test_the_largest_arm_is_accepted_and_bounded_everywhere():
         rh.joints_for(rh.MAX_JOINTNUM + 1)
     with pytest.raises(ValueError, match="jointnum must be <= "):
         rh_unit.SimulatedUnit(jointnum=10 ** 9)    # would otherwise allocate gigabytes
-    spec = dict(zip(w.rh_handctrlwrapper_spec[0::2], w.rh_handctrlwrapper_spec[1::2]))
+    spec = dict(zip(w.rh_handctrlwrapper_spec[0::2], w.rh_handctrlwrapper_spec[1::2],
+                    strict=False))
     assert spec["conf.__constraints__.jointnum"] == "1<=x<=%d" % rh.MAX_JOINTNUM
 
 

@@ -213,7 +213,7 @@ def test_a_hung_reader_holds_the_writer_once_for_the_call_timeout_then_is_droppe
     wait_until(lambda: wrapper.connector_count("JointGripVel") == 1, 15.0,
                what="only our tap left on JointGripVel")
     rows = out.rows()
-    gap = max(b[0] - a[0] for a, b in zip(rows, rows[1:]) if b[0] > hang.at)
+    gap = max(b[0] - a[0] for a, b in zip(rows, rows[1:], strict=False) if b[0] > hang.at)
     print("\nreader hung: the writer's longest tick %.1f ms, longest gap between its samples "
           "%.3f s, %.0f ticks/s once the connector was dropped"
           % (after["max_tick_us"] / 1000, gap, rate))

@@ -396,7 +396,7 @@ def test_overrun_is_counted_and_skips_missed_slots_without_a_burst(make):
     wait_until(lambda: len(starts) >= 8, what="ticks after the overrun")
     stats = comp.getExecutionContextStats()
     assert stats["overruns"] >= 1 and stats["skipped"] >= 4 and stats["max_tick_us"] > 50000
-    gaps = [b - a for a, b in zip(starts[3:], starts[4:8])]
+    gaps = [b - a for a, b in zip(starts[3:], starts[4:8], strict=False)]
     assert min(gaps) > 0.004, gaps          # one catch-up tick at most, then the 10 ms grid
     props = nv_dict(ec.get_profile().properties)
     assert int(props["stats.overruns"]) >= 1
@@ -418,7 +418,7 @@ def test_max_catchup_runs_that_many_missed_slots_late_then_keeps_the_grid(make):
     wait_until(lambda: len(starts) >= 10, what="ticks after the overrun")
     stats = comp.getExecutionContextStats()
     assert stats["skipped"] - before == 1                     # 4 missed, 3 caught up
-    gaps = [b - a for a, b in zip(starts[3:], starts[4:9])]
+    gaps = [b - a for a, b in zip(starts[3:], starts[4:9], strict=False)]
     assert max(gaps[:3]) < 0.004, gaps      # the next tick and 3 catch-up ticks back to back
     assert min(gaps[4:]) > 0.006, gaps      # then the 10 ms grid again
     assert nv_dict(ec.get_profile().properties)["max_catchup"] == "3"
@@ -486,7 +486,7 @@ def test_1khz_median_period_and_switch_interval(make):
     comp.results["onExecute"] = lambda ec_id: starts.append(time.monotonic()) or RTC.RTC_OK
     assert ec_of(ref).activate_component(ref) == RTC.RTC_OK
     wait_until(lambda: len(starts) >= 1001, what="1000 ticks")
-    gaps = sorted(b - a for a, b in zip(starts[:1000], starts[1:1001]))
+    gaps = sorted(b - a for a, b in zip(starts[:1000], starts[1:1001], strict=True))
     assert abs(gaps[500] - 0.001) < 50e-6, gaps[500]
     stats = comp.getExecutionContextStats()
     assert stats["max_tick_us"] > 0 and stats["mean_lateness_us"] >= 0

@@ -449,7 +449,7 @@ def test_runtime_selection(monkeypatch):
 def test_public_api_fails_loudly_outside_the_subset():
     import rtmlite
     with pytest.raises(AttributeError, match="does not implement OpenRTM_aist.CdrBufferFactory"):
-        rtmlite.CdrBufferFactory
+        _ = rtmlite.CdrBufferFactory
     data = RTC.TimedDoubleSeq(RTC.Time(0, 0), [])
     rtmlite.setTimestamp(data)
     assert data.tm.sec > 0 and 0 <= data.tm.nsec < 1_000_000_000

@@ -137,7 +137,8 @@ def child_peer(processes):
         proc = processes.start([sys.executable, __file__, "peer", mode], name="peer-" + mode)
         started.append(proc)
         line = rtsupport.wait_until(
-            lambda: next((l for l in proc.output().splitlines() if l.startswith("IOR:")), None)
+            lambda: next((text for text in proc.output().splitlines() if text.startswith("IOR:")),
+                         None)
             or (None if proc.alive() else pytest.fail("peer died:\n" + proc.output())),
             what="child peer IOR")
         return proc, CORBA.ORB_init([], CORBA.ORB_ID).string_to_object(line)._narrow(RTC.PortService)
@@ -375,7 +376,8 @@ def test_connect_and_disconnect_while_the_component_thread_writes_and_reads(port
                                dict(PUSH, **{"dataport.subscription_type": sub}))
             assert code == RTC.RTC_OK
             count = len(received)
-            rtsupport.wait_until(lambda: len(received) > count, what="data in round %d" % round_)
+            rtsupport.wait_until(lambda count=count: len(received) > count,
+                                 what="data in round %d" % round_)
             assert members[1].getPortRef().disconnect(cp.connector_id) == RTC.RTC_OK
     finally:
         stop.set()

@@ -12,7 +12,6 @@ listed in the docstrings of the helpers below.
 """
 import os
 import signal
-import subprocess
 import sys
 import threading
 import time
@@ -29,13 +28,6 @@ WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 INSTANCES = (WRAPPER, UNIT, RMRC)
 PORT_TYPES = {"DataInPort", "DataOutPort", "CorbaPort"}
 ECS_ID = "IDL:omg.org/RTC/ExecutionContextService:1.0"
-OBSERVER_IDL = """
-module OpenRTM {
-  enum StatusKind { COMPONENT_PROFILE, RTC_STATUS, EC_STATUS, PORT_PROFILE, CONFIGURATION,
-                    HEARTBEAT, STATUS_KIND_NUM };
-  interface ComponentObserver { oneway void update_status(in StatusKind status_kind, in string hint); };
-};
-"""
 HIDDEN_SETS = ("__widget__", "__type__", "__constraints__")
 SYSTEM_XML = os.path.join(rtsupport.REPO, "docs", "system.xml")
 
@@ -111,23 +103,6 @@ class Poll(threading.Thread):
 
 
 # ---- the observer -------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def observer_stubs(tmp_path_factory):
-    """OpenRTM's ComponentObserver stubs (its operation, as RTSE implements it), by omniidl."""
-    directory = tmp_path_factory.mktemp("observer-idl")
-    idl = directory / "ComponentObserver_OpenRTM.idl"
-    idl.write_text(OBSERVER_IDL)
-    subprocess.run([os.path.join(rtsupport.BIN, "omniidl"), "-bpython", "-Wbpackage=rtse_stubs",
-                    "-C", str(directory), str(idl)], check=True, capture_output=True)
-    sys.path.insert(0, str(directory))
-    try:
-        import rtse_stubs.OpenRTM as stubs
-        import rtse_stubs.OpenRTM__POA as skeletons
-    finally:
-        sys.path.remove(str(directory))
-    return stubs, skeletons
-
 
 def make_observer(skeletons):
     class Observer(skeletons.ComponentObserver):
@@ -261,7 +236,7 @@ def test_drawing_each_connection_from_the_outport_and_from_the_inport(rtse):
     poll.check(since_round=start_round)
     wrapper = rtse["observers"][WRAPPER]
     for hint in ("CONNECT:RH_HandCtrlWrapper0.Th", "DISCONNECT:RH_HandCtrlWrapper0.ThPos"):
-        rtsupport.wait_until(lambda: wrapper.seen("PORT_PROFILE", hint), 5.0, what=hint)
+        rtsupport.wait_until(lambda hint=hint: wrapper.seen("PORT_PROFILE", hint), 5.0, what=hint)
 
 
 def apply(conf, sets, active):
@@ -307,8 +282,10 @@ def test_apply_with_hidden_sets_wstring_values_and_a_refused_value(rtse):
     assert "grip_vel" in err.value.description
     assert nv_dict(conf.get_configuration_set("default").configuration_data)["grip_vel"] == "0.02"
     observer = rtse["observers"][WRAPPER]
-    for hint in ("SET_CONFIG_SET: default", "SET_CONFIG_SET: __widget__", "ADD_CONFIG_SET: __description__", "ACTIVATE_CONFIG_SET: default"):
-        rtsupport.wait_until(lambda: observer.seen("CONFIGURATION", hint), 5.0, what=hint)
+    for hint in ("SET_CONFIG_SET: default", "SET_CONFIG_SET: __widget__",
+                 "ADD_CONFIG_SET: __description__", "ACTIVATE_CONFIG_SET: default"):
+        rtsupport.wait_until(lambda hint=hint: observer.seen("CONFIGURATION", hint), 5.0,
+                             what=hint)
     poll.check(since_round=start_round)
 
 
@@ -379,13 +356,14 @@ def test_restore_the_saved_system_then_activate_through_the_owned_context(rtse):
                                               since=began), 5.0, what="RECEIVE event")
     rtsupport.wait_until(lambda: len(wrapper.seen("HEARTBEAT", "", since=began)) >= 2, 5.0, what="heartbeats")
     sends = wrapper.seen("PORT_PROFILE", "SEND:OutPort:RH_HandCtrlWrapper0.JointGripVel", since=began)
-    assert all(b[0] - a[0] > 0.9 for a, b in zip(sends, sends[1:]))     # min_interval 1.0 s
+    assert all(b[0] - a[0] > 0.9 for a, b in zip(sends, sends[1:], strict=False))     # min_interval 1.0 s
     stopped = time.monotonic()
     for name in INSTANCES:
         rtc = rtcs[name]
         assert rtc.get_owned_contexts()[0].deactivate_component(rtc) == RTC.RTC_OK
     for name in INSTANCES:
-        rtsupport.wait_until(lambda: observers[name].seen("RTC_STATUS", "INACTIVE:0", since=stopped), 5.0,
+        rtsupport.wait_until(lambda name=name: observers[name].seen("RTC_STATUS", "INACTIVE:0",
+                                                                    since=stopped), 5.0,
                              what="INACTIVE:0 from %s" % name)
     poll.check(since_round=start_round)
 

@@ -16,7 +16,7 @@ from rtctree.rtc import SDOPackage
 import rtsupport
 import test_openrtm_component as openrtm
 from rh_client import rtc as rtclib
-from test_rtse import Poll, apply, make_observer, nv_dict, observer_stubs, rtse_observer_profile  # noqa: F401
+from test_rtse import Poll, apply, make_observer, nv_dict, rtse_observer_profile  # noqa: F401
 
 pytestmark = openrtm.pytestmark
 WRAPPER = openrtm.WRAPPER

@@ -14,7 +14,7 @@ def test_an_unreadable_profile_and_bad_usage_exit_2(tmp_path, capsys):
 def test_the_links_are_the_profile_connectors_with_their_paths_and_properties():
     profile = system_profile("198.18.0.1:2809", group=members())
     links = supervise.links_of(profile)
-    assert [(l.source_port, l.target_port) for l in links] == [
+    assert [(link.source_port, link.target_port) for link in links] == [
         ("%s.%s" % (src, sport), "%s.%s" % (dst, dport)) for src, sport, dst, dport in LINKS]
     first = links[0]
     assert first.source_path == "198.18.0.1:2809/%s.rtc" % LINKS[0][0]

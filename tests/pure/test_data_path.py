@@ -167,14 +167,14 @@ def test_no_input_crashes_the_path_or_reaches_the_output_unchecked(cycles):
     path.take_thpos([0.0] * N + [0.04], 0.0)
     path.logic.close()
     now = 0.0
-    for thpos, jointvel in cycles:
+    for thpos_sample, jointvel in cycles:
         now += DT
         before = list(path.th)
-        width = path.width if path.take_thpos(thpos, now) else None
+        width = path.width if path.take_thpos(thpos_sample, now) else None
         if width is None:
             assert path.th == before
         else:
-            assert path.th == thpos[:N]
+            assert path.th == thpos_sample[:N]
         path.take_jointvel(jointvel, now)
         path.step(now, DT, width)
         path.status_due(now)
