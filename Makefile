@@ -5,8 +5,6 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 STAMP := $(VENV)/.installed-stamp
 INSTALL_INPUTS := setup.py pyproject.toml idl/ComToolCtrl.idl
-# the modules mypy checks (strict ones: [tool.mypy] in pyproject.toml)
-TYPED := gripper_logic.py rh_hardware.py rh_parameters.py rh_data_path.py rh_unit.py rtmlite/ratelimit.py
 
 .PHONY: demo test test-fast bench lint typecheck clean
 
@@ -35,11 +33,12 @@ test-fast: $(STAMP)
 bench: $(VENV)/.extra-bench
 	$(VENV)/bin/python -m bench
 
+# ruff (lint, import order) and mypy (strict on the modules [tool.mypy] names), pyproject.toml
 lint: $(VENV)/.extra-dev
 	$(VENV)/bin/ruff check .
 
 typecheck: $(VENV)/.extra-dev
-	$(VENV)/bin/mypy $(TYPED)
+	$(VENV)/bin/mypy
 
 clean:
 	rm -rf $(VENV) rh_idl build *.egg-info out

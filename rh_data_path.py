@@ -9,8 +9,10 @@ min(grip_vel, speed limit) in magnitude, whatever the gripper logic computed.
 """
 from __future__ import annotations
 
+import enum
 import logging
 import math
+from collections.abc import Sequence
 
 import gripper_logic as gl
 import rh_hardware as rh
@@ -67,14 +69,15 @@ class DataPath:
 
     def reset(self, now: float) -> None:
         """Forget the inputs (at activation): no width yet, joint velocities stale, zeros out."""
-        self.width = None
+        self.width: float | None = None
         self._jointvel_time = -math.inf
         self._jointvel_fresh = False
-        self._mode_seen = self._cond_seen = None
+        self._mode_seen: int | None = None
+        self._cond_seen: int | None = None
         self._next_status = now
         self.stop_output()
 
-    def take_thpos(self, values, now: float) -> bool:
+    def take_thpos(self, values: Sequence[float], now: float) -> bool:
         """A ThPos sample: copy its angles to ``th`` and its width (m) to ``width``.
 
         Returns False, counting and (rate-limited) warning, for a wrong length, a value
@@ -90,7 +93,7 @@ class DataPath:
         self.width = values[n] / self._per_metre
         return True
 
-    def take_jointvel(self, values, now: float) -> bool:
+    def take_jointvel(self, values: Sequence[float], now: float) -> bool:
         """A JointVel sample; it stays in use until ``jointvel_timeout`` after ``now``."""
         n = self.jointnum
         if not self._valid("JointVel", values, n, now, "%d joint velocities" % n):
@@ -99,7 +102,8 @@ class DataPath:
         self._jointvel_time = now
         return True
 
-    def _valid(self, port: str, values, length: int, now: float, what: str) -> bool:
+    def _valid(self, port: str, values: Sequence[float], length: int, now: float,
+               what: str) -> bool:
         if len(values) == length and self._within_bounds(port, values):
             return True
         if len(values) != length:
@@ -116,7 +120,7 @@ class DataPath:
                                  port, problem, self.dropped[port], now=now)
         return False
 
-    def _within_bounds(self, port: str, values) -> bool:
+    def _within_bounds(self, port: str, values: Sequence[float]) -> bool:
         """The 1 kHz path: one comparison per value, no exception. NaN and infinities fail
         the comparisons, so this accepts exactly what check_finite and _check_plausible
         accept; they run only for a sample that fails, to say what is wrong."""
@@ -137,7 +141,7 @@ class DataPath:
         except TypeError:           # not a number: the detailed check names it
             return False
 
-    def _check_plausible(self, port: str, values) -> None:
+    def _check_plausible(self, port: str, values: Sequence[float]) -> None:
         """PortDataError for finite values that no working unit or RMRC sends."""
         n = self.jointnum
         if port == "ThPos":
@@ -222,7 +226,7 @@ class DataPath:
                  ", holding an object at %.4g %s" % (held, self.unit.value) if held else "")
 
 
-def _name(enum_type, value: float) -> str:
+def _name(enum_type: type[enum.IntEnum], value: float) -> str:
     """A code's name for log lines; -1 where the enum has none means "not active"."""
     try:
         return enum_type(int(value)).name

@@ -23,6 +23,7 @@ import math
 import operator
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import SupportsIndex
 
 __all__ = [
     "GRIP_FORCE_N", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
@@ -56,7 +57,7 @@ class Joint:
     lower_limit: float
     upper_limit: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.kind not in ("turn", "bend"):
             raise ValueError(f"joint {self.name}: kind must be 'turn' or 'bend', "
                              f"got {self.kind!r}")
@@ -93,16 +94,16 @@ PLAUSIBLE_JOINT_SPEED_RAD_S = 2.0 * math.pi
 PLAUSIBLE_WIDTH_MARGIN_M = 0.01
 
 
-def check_jointnum(jointnum) -> int:
+def check_jointnum(jointnum: SupportsIndex) -> int:
     """jointnum as an int >= 1; configuration errors are ValueError, not PortDataError."""
     if isinstance(jointnum, bool):
         raise TypeError(f"jointnum must be an integer, got {jointnum!r}")
-    jointnum = operator.index(jointnum)
-    if jointnum < 1:
-        raise ValueError(f"jointnum must be >= 1, got {jointnum}")
-    if jointnum > MAX_JOINTNUM:
-        raise ValueError(f"jointnum must be <= {MAX_JOINTNUM}, got {jointnum}")
-    return jointnum
+    number = operator.index(jointnum)
+    if number < 1:
+        raise ValueError(f"jointnum must be >= 1, got {number}")
+    if number > MAX_JOINTNUM:
+        raise ValueError(f"jointnum must be <= {MAX_JOINTNUM}, got {number}")
+    return number
 
 
 def joints_for(jointnum: int) -> tuple[Joint, ...]:
@@ -125,7 +126,7 @@ class LengthUnit(enum.Enum):
     @classmethod
     def parse(cls, text: LengthUnit | str) -> LengthUnit:
         """"m" or "mm" (surrounding blanks ignored; case matters: "Mm" is not "mm")."""
-        if isinstance(text, cls):
+        if isinstance(text, LengthUnit):
             return text
         try:
             return cls(text.strip())

@@ -216,19 +216,32 @@ class Settings:
     """The gripper's speed limit in force [m/s]: grip_vel and hold_vel are at most this."""
 
 
+def _number(values: dict[str, object], name: str) -> float:
+    """A parsed numeric parameter (the table's parsers give int or float for these)."""
+    value = values[name]
+    assert isinstance(value, (int, float)), (name, value)
+    return value
+
+
+def _length_unit(value: object) -> rh.LengthUnit:
+    """A parsed length_unit (the table parses it with LengthUnit.parse)."""
+    assert isinstance(value, rh.LengthUnit), value
+    return value
+
+
 def _speed_limit(values: dict[str, object], unit: rh.LengthUnit) -> float:
     """The speed limit [m/s] the values give, or SettingsError naming the parameter over
     it (speed_limit over its ceiling; grip_vel, hold_vel over the limit)."""
-    given = unit.to_metres(values["speed_limit"])
+    given = unit.to_metres(_number(values, "speed_limit"))
     if given > SPEED_LIMIT_CEILING_M_S:
         raise SettingsError("speed_limit", "%s is above the ceiling of %s" % (
             _speed(given, unit), _speed(SPEED_LIMIT_CEILING_M_S, unit)))
     limit = given or rh.GRIPPER_SPEED_LIMIT_M_S
     for name in ("grip_vel", "hold_vel"):
-        if unit.to_metres(values[name]) > limit:
+        if unit.to_metres(_number(values, name)) > limit:
             raise SettingsError(name, "%s is above the gripper speed limit of %s "
                                       "(speed_limit%s)" % (
-                                          _speed(unit.to_metres(values[name]), unit),
+                                          _speed(unit.to_metres(_number(values, name)), unit),
                                           _speed(limit, unit),
                                           "" if given else ": 0, the RH unit's"))
     return limit
@@ -236,9 +249,9 @@ def _speed_limit(values: dict[str, object], unit: rh.LengthUnit) -> float:
 
 def _check_within_stroke(values: dict[str, object], unit: rh.LengthUnit) -> None:
     for name in ("tolerance", "stall_distance"):
-        if unit.to_metres(values[name]) > rh.GRIPPER_MAX_WIDTH_M:
+        if unit.to_metres(_number(values, name)) > rh.GRIPPER_MAX_WIDTH_M:
             raise SettingsError(name, "%g %s is beyond the stroke of %g %s" % (
-                values[name], unit.value, unit.from_metres(rh.GRIPPER_MAX_WIDTH_M),
+                _number(values, name), unit.value, unit.from_metres(rh.GRIPPER_MAX_WIDTH_M),
                 unit.value))
 
 
@@ -251,13 +264,13 @@ def parse_settings(raw: dict[str, str]) -> Settings:
     (for a bound set by the unit, the parameter over it; for a conflict between
     parameters, the one the gripper logic names)."""
     values = {name: parse_value(name, raw[name]) for name in PARAMETER_NAMES}
-    unit = values["length_unit"]
+    unit = _length_unit(values["length_unit"])
     speed_limit = _speed_limit(values, unit)
     _check_within_stroke(values, unit)
-    fields = {}
+    fields: dict[str, float] = {}
     for p in PARAMETERS:
         if p.field:
-            value = values[p.name]
+            value = _number(values, p.name)
             fields[p.field] = unit.to_metres(value) if p.name in LENGTH_UNIT_PARAMS else value
     try:
         gripper = gl.GripperConfig(max_width_limit=rh.GRIPPER_MAX_WIDTH_M, **fields).validated()
@@ -267,14 +280,17 @@ def parse_settings(raw: dict[str, str]) -> Settings:
         if problem.startswith(err.field + ": "):     # ConfigError names its field first
             problem = problem[len(err.field) + 2:]
         raise SettingsError(name, problem) from None
-    return Settings(values["jointnum"], unit, gripper, values["jointvel_timeout"],
-                    1.0 / values["status_rate"], speed_limit)
+    jointnum = values["jointnum"]
+    assert isinstance(jointnum, int), jointnum
+    return Settings(jointnum, unit, gripper, _number(values, "jointvel_timeout"),
+                    1.0 / _number(values, "status_rate"), speed_limit)
 
 
 def in_unit(raw: dict[str, str], unit: rh.LengthUnit) -> dict[str, str]:
     """``raw`` (valid strings) with ``length_unit`` = ``unit`` and every length converted
     to it: the same configuration, as a set that changes the unit would give it."""
-    factor = unit.per_metre / parse_value("length_unit", raw["length_unit"]).per_metre
+    current = _length_unit(parse_value("length_unit", raw["length_unit"]))
+    factor = unit.per_metre / current.per_metre
     converted = dict(raw, length_unit=unit.value)
     for name in LENGTH_UNIT_PARAMS:
         converted[name] = repr(float(raw[name]) * factor)

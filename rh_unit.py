@@ -21,7 +21,9 @@ import abc
 import importlib
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from types import TracebackType
+from typing import Any, TypeVar
 from urllib.parse import parse_qsl, urlsplit
 
 import rh_hardware as rh
@@ -45,6 +47,9 @@ def _positive_finite(name: str, value: float) -> float:
     if not (math.isfinite(value) and value > 0.0):
         raise ValueError(f"{name} must be a positive finite number, got {value!r}")
     return value
+
+
+_Backend = TypeVar("_Backend", bound="HardwareBackend")
 
 
 class HardwareBackend(abc.ABC):
@@ -117,16 +122,25 @@ class HardwareBackend(abc.ABC):
         self._close_internal()
         logger.debug("closed %r", self)
 
-    def __enter__(self):
+    def __enter__(self: _Backend) -> _Backend:
         self._check_open()
         return self
 
-    def __exit__(self, exc_type, exc, tb):
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
         self.close()
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         state = "closed" if self._closed else "open"
         return f"<{type(self).__name__} jointnum={self._jointnum} {state}>"
+
+    @classmethod
+    def from_url(cls, location: str, options: Mapping[str, str],
+                 **settings: object) -> HardwareBackend:
+        """The backend a URL names (:func:`open_backend`): ``location`` is what follows
+        ``scheme://`` up to the query, ``options`` the query; a backend that can be opened
+        by URL overrides this."""
+        raise NotImplementedError(f"{cls.__name__} cannot be opened by URL")
 
     def _check_open(self) -> None:
         if self._closed:
@@ -184,7 +198,8 @@ class SimulatedUnit(HardwareBackend):
         self.object_width = object_width
 
     @classmethod
-    def from_url(cls, location: str, options: Mapping[str, str], **settings) -> SimulatedUnit:
+    def from_url(cls, location: str, options: Mapping[str, str],
+                 **settings: object) -> SimulatedUnit:
         """``sim://?jointnum=6&width=0.07&object_width=0.03`` (lengths in m; also
         ``speed_limit``, ``max_width`` and ``joint_angles=a1,a2,...``); ``settings`` are
         constructor arguments from the caller, which the URL may not repeat."""
@@ -197,7 +212,7 @@ class SimulatedUnit(HardwareBackend):
         twice = sorted(set(options) & set(settings))
         if twice:
             raise ValueError(f"sim:// option(s) {', '.join(twice)} also given by the caller")
-        kwargs = dict(settings)
+        kwargs: dict[str, Any] = dict(settings)
         for name, text in options.items():
             try:
                 kwargs[name] = _SIM_OPTIONS[name](text)
@@ -228,16 +243,18 @@ class SimulatedUnit(HardwareBackend):
         """True while the fingers touch the object."""
         return self._object_width is not None and self._width == self._object_width
 
-    def _read_internal(self):
+    def _read_internal(self) -> tuple[tuple[float, ...], float]:
         return tuple(self._angles), self._width
 
-    def _command_internal(self, joint_velocities, gripper_velocity):
+    def _command_internal(self, joint_velocities: tuple[float, ...],
+                          gripper_velocity: float) -> None:
         self._joint_velocities = joint_velocities
         self._gripper_velocity = gripper_velocity
 
-    def _step_internal(self, dt):
+    def _step_internal(self, dt: float) -> None:
         angles = self._angles
-        for index, (joint, velocity) in enumerate(zip(self._joints, self._joint_velocities, strict=True)):
+        moving = zip(self._joints, self._joint_velocities, strict=True)
+        for index, (joint, velocity) in enumerate(moving):
             angles[index] = min(max(angles[index] + velocity * dt, joint.lower_limit),
                                 joint.upper_limit)
         width = self._width + self._gripper_velocity * dt
@@ -250,7 +267,7 @@ def _float_list(text: str) -> tuple[float, ...]:
     return tuple(float(part) for part in text.split(","))
 
 
-_SIM_OPTIONS = {
+_SIM_OPTIONS: dict[str, Callable[[str], object]] = {
     "jointnum": int, "width": float, "object_width": float, "joint_angles": _float_list,
     "speed_limit": float, "max_width": float,
 }
@@ -277,7 +294,7 @@ def _parse_options(query: str, url: str) -> dict[str, str]:
     return options
 
 
-def open_backend(url: str, **settings) -> HardwareBackend:
+def open_backend(url: str, **settings: object) -> HardwareBackend:
     """The backend a URL names: ``sim://?jointnum=6&width=0.07&object_width=0.03``;
     ``settings`` (e.g. ``jointnum=6``) are passed to the backend as its own arguments, as
     python-can passes a bus's keyword arguments on. ValueError for a malformed URL, an
@@ -297,7 +314,8 @@ def open_backend(url: str, **settings) -> HardwareBackend:
         raise ValueError(f"backend URL {url!r} must not have a fragment")
     options = _parse_options(parts.query, url)
     module_name, class_name = _BACKENDS[parts.scheme]
-    backend_class = getattr(importlib.import_module(module_name), class_name)
+    backend_class: type[HardwareBackend] = getattr(importlib.import_module(module_name),
+                                                   class_name)
     backend = backend_class.from_url(parts.netloc + parts.path, options, **settings)
     logger.debug("opened %r from %r", backend, url)
     return backend
