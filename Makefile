@@ -4,7 +4,7 @@
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 STAMP := $(VENV)/.installed-stamp
-INSTALL_INPUTS := setup.py pyproject.toml idl/ComToolCtrl.idl
+INSTALL_INPUTS := setup.py pyproject.toml $(wildcard idl/*.idl)
 
 .PHONY: demo test test-fast bench lint typecheck clean
 

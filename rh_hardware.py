@@ -2,8 +2,8 @@
 
 What the unit IS: its joints and their limits, its links, the gripper's stroke and speed
 limit, the bounds of plausible port data, :class:`LengthUnit`; and the port layouts
-(split/join/check functions, :class:`PortDataError`) and the names of the service port
-(:data:`SERVICE_PORT`, :data:`SERVICE_TYPE`, :data:`SERVICE_INSTANCE`). Nothing here knows CORBA, the
+(split/join/check functions, :class:`PortDataError`) and the names of the service ports
+(:data:`SERVICE_PORT` and the rest of that section). Nothing here knows CORBA, the
 gripper state machine or a hardware backend (:mod:`rh_unit`).
 
 Internally every length is in metres and every angle in radians; :class:`LengthUnit`
@@ -11,7 +11,8 @@ converts at the port boundary, because the spec says the port lengths "will be c
 to mm".
 
 Assumptions (the spec gives none of these): the joint limits in :data:`RH_JOINTS`, the
-gripper speed limit :data:`GRIPPER_SPEED_LIMIT_M_S`, the limits of joints beyond J6
+gripper speed limit :data:`GRIPPER_SPEED_LIMIT_M_S`, the finger size
+(:data:`GRIPPER_FINGER_LENGTH_M` and the two beside it), the limits of joints beyond J6
 (:func:`joints_for`), the largest arm :data:`MAX_JOINTNUM`, and the bounds of plausible
 port data (:data:`PLAUSIBLE_ANGLE_RAD`, :data:`PLAUSIBLE_JOINT_SPEED_RAD_S`,
 :data:`PLAUSIBLE_WIDTH_MARGIN_M`, see :func:`check_magnitude`, :func:`check_width`).
@@ -26,10 +27,13 @@ from dataclasses import dataclass
 from typing import SupportsIndex
 
 __all__ = [
-    "GRIP_FORCE_N", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
+    "GRIP_FORCE_N", "GRIPPER_FINGER_HEIGHT_M", "GRIPPER_FINGER_LENGTH_M",
+    "GRIPPER_FINGER_THICKNESS_M", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
+    "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MCI_INSTANCE", "MCI_PORT", "MCI_TYPE",
     "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_TYPE",
+    "STATE_PORT",
     "check_finite", "check_jointnum", "check_length",
     "check_magnitude", "check_width", "join_joint_grip_vel", "join_thpos", "joints_for",
     "split_joint_grip_vel", "split_thpos",
@@ -80,6 +84,12 @@ RH_JOINTS: tuple[Joint, ...] = (
 LINK_LENGTHS_MM: tuple[float, ...] = (250.0, 250.0, 200.0, 55.0)
 GRIPPER_MAX_WIDTH_M = 0.07
 GRIP_FORCE_N = 10.0
+# Assumptions (not in the spec, which gives only the stroke): the size of one finger, for
+# RTC::Gripper's GetGeometry. Length along the approach direction, thickness across the
+# opening, height the third direction.
+GRIPPER_FINGER_LENGTH_M = 0.04
+GRIPPER_FINGER_THICKNESS_M = 0.01
+GRIPPER_FINGER_HEIGHT_M = 0.02
 # Assumption (not in the spec): five times the default grip_vel of 0.01 m/s.
 GRIPPER_SPEED_LIMIT_M_S = 0.05
 # Assumption (not in the spec, which only says jointnum >= 1): no arm this component drives
@@ -148,7 +158,7 @@ class LengthUnit(enum.Enum):
 _PER_METRE = {"m": 1.0, "mm": 1000.0}
 
 
-# --- the service port -----------------------------------------------------------------
+# --- the service ports ----------------------------------------------------------------
 
 SERVICE_PORT = "ComRHHandWrap"
 """The component's service port, providing the com_tool_ctrl interface."""
@@ -157,6 +167,16 @@ SERVICE_TYPE = "com_tool_ctrl"
 SERVICE_INSTANCE = "com_tool_ctrl"
 """The provider's interface instance name. rtcon pairs service ports by instance name, so
 an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
+GRIPPER_PORT = "Gripper"
+"""The RTC::Gripper provider's port (beyond the spec)."""
+GRIPPER_TYPE = "RTC::Gripper"
+GRIPPER_INSTANCE = "Gripper"
+STATE_PORT = "GripperState"
+"""The OutPort of RTC::GripperState samples."""
+MCI_PORT = "ManipulatorCommonInterface_Middle"
+"""The JARA MCI Middle provider's port (beyond the spec)."""
+MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
+MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
 
 
 # --- port layouts (pure) --------------------------------------------------------------

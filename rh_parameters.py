@@ -70,6 +70,22 @@ def _unit(text: str) -> rh.LengthUnit:
     return rh.LengthUnit.parse(text)
 
 
+OPTIONAL_INTERFACES = ("gripper", "mci")
+"""What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle)."""
+
+
+def _interfaces(text: str) -> frozenset[str]:
+    """A comma list of OPTIONAL_INTERFACES; "none" (or nothing) for the spec's ports only."""
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if names == ["none"]:
+        return frozenset()
+    unknown = [name for name in names if name not in OPTIONAL_INTERFACES]
+    if unknown:
+        raise ValueError("unknown interface %s; expected a comma list of %s, or none"
+                         % (", ".join(unknown), ", ".join(OPTIONAL_INTERFACES)))
+    return frozenset(names)
+
+
 @dataclasses.dataclass(frozen=True)
 class Param:
     """One configuration parameter: how it is named, typed, defaulted, checked, documented.
@@ -78,7 +94,8 @@ class Param:
     bounds of ``check``); the bounds that depend on other parameters or on the unit
     (``limits``) are checked by :func:`parse_settings` and the gripper logic
     (:meth:`gripper_logic.GripperConfig.validated`). ``applies`` is "live" (taken at the
-    end of the cycle in which it is set) or "activation" (taken at the next activation).
+    end of the cycle in which it is set), "activation" (taken at the next activation) or
+    "init" (taken once, when the component is created: it decides the ports).
     """
 
     name: str
@@ -142,11 +159,17 @@ PARAMETERS: tuple[Param, ...] = (
           "the gripper's speed limit, which grip_vel and hold_vel may not exceed (a "
           "description of the unit); 0 = the RH unit's, %g m/s (an assumption: the spec "
           "gives none)" % rh.GRIPPER_SPEED_LIMIT_M_S),
+    Param("interfaces", "string", ",".join(OPTIONAL_INTERFACES), "-",
+          "(%s)" % ",".join(OPTIONAL_INTERFACES), "-", "init", _interfaces,
+          "interfaces offered beside the spec's: gripper (RTC::Gripper port Gripper, "
+          "OutPort GripperState), mci (JARA MCI port ManipulatorCommonInterface_Middle); "
+          "none for neither", widget="checkbox"),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)
 _BY_NAME = {p.name: p for p in PARAMETERS}
 LENGTH_UNIT_PARAMS = tuple(p.name for p in PARAMETERS if p.unit.startswith("length"))
 ACTIVATION_PARAMS = tuple(p.name for p in PARAMETERS if p.applies == "activation")
+INIT_PARAMS = tuple(p.name for p in PARAMETERS if p.applies == "init")
 
 
 def spec_list(profile: list[str]) -> list[str]:
@@ -214,6 +237,8 @@ class Settings:
     status_period: float
     speed_limit: float
     """The gripper's speed limit in force [m/s]: grip_vel and hold_vel are at most this."""
+    interfaces: frozenset[str] = frozenset(OPTIONAL_INTERFACES)
+    """The optional interfaces offered (OPTIONAL_INTERFACES); taken at creation only."""
 
 
 def _number(values: dict[str, object], name: str) -> float:
@@ -280,10 +305,10 @@ def parse_settings(raw: dict[str, str]) -> Settings:
         if problem.startswith(err.field + ": "):     # ConfigError names its field first
             problem = problem[len(err.field) + 2:]
         raise SettingsError(name, problem) from None
-    jointnum = values["jointnum"]
-    assert isinstance(jointnum, int), jointnum
+    jointnum, interfaces = values["jointnum"], values["interfaces"]
+    assert isinstance(jointnum, int) and isinstance(interfaces, frozenset), values
     return Settings(jointnum, unit, gripper, _number(values, "jointvel_timeout"),
-                    1.0 / _number(values, "status_rate"), speed_limit)
+                    1.0 / _number(values, "status_rate"), speed_limit, interfaces)
 
 
 def in_unit(raw: dict[str, str], unit: rh.LengthUnit) -> dict[str, str]:

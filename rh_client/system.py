@@ -35,7 +35,7 @@ from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
 from rh_client.orb import LOOPBACK, get_orb
 from rh_client.ports import DATA_TYPE
 from rh_client.processes import NamingService, Process, child_env, rtshell, wait_until
-from rh_hardware import SERVICE_PORT
+from rh_hardware import GRIPPER_PORT, MCI_PORT, SERVICE_PORT
 
 WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper0", "RHUnitSim0", "RMRCStandIn0"
 PROFILE_DATE = "2026-01-01T00:00:00"
@@ -77,8 +77,9 @@ def members(object_width=0.03, pattern="sine", overrides=None):
     ``overrides``: {instance: {parameter: value}} on top."""
     group = [
         Member("RH_HandCtrlWrapper", "RH_HandCtrlWrapper", "Manipulator", WRAPPER,
-               ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus"],
-               [SERVICE_PORT], conf_file="RH_HandCtrlWrapper.conf",
+               ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus", "GripperState"],
+               [SERVICE_PORT, GRIPPER_PORT, MCI_PORT],
+               conf_file="RH_HandCtrlWrapper.conf",
                config=TOLERANT[WRAPPER]),
         Member("rh_sim.RHUnitSim", "RHUnitSim", "Simulator", UNIT, ["JointGripVel"], ["ThPos"],
                config=dict(TOLERANT[UNIT], object_width=repr(object_width), width="0.07")),

@@ -42,6 +42,14 @@ def problem():
     return None
 
 
+def opt_in_marks():
+    """The marks of an opt-in test module (its ``pytestmark``): ``openrtm``, and skipped
+    with :func:`problem`'s reason when the OpenRTM interpreter cannot run the component."""
+    return [pytest.mark.openrtm,
+            pytest.mark.skipif(problem() is not None, reason="opt-in test of the component "
+                               "on real OpenRTM-aist-Python: %s" % problem())]
+
+
 def _rtcd():
     """OpenRTM's rtcd beside the interpreter (2.x, else 1.x), or None."""
     for name in ("rtcd2_python", "rtcd_python"):

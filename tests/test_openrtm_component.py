@@ -22,17 +22,13 @@ import time
 import pytest
 
 import rtsupport
-from openrtm_mixed import LAUNCHERS, OPENRTM_PYTHON, env_for, problem, start_mixed, stop_mixed
+from openrtm_mixed import LAUNCHERS, OPENRTM_PYTHON, env_for, opt_in_marks, start_mixed, stop_mixed
 from rh_client import cli, codes
 from system_probes import WRAPPER, closing_speed, connectors, service, wait_standby
 
 EXIT = cli.EXIT
 TYPE_PREFIX = "RH_HandCtrlWrapper"
-pytestmark = [
-    pytest.mark.openrtm,
-    pytest.mark.skipif(problem() is not None, reason="opt-in test of the component on real "
-                       "OpenRTM-aist-Python: %s" % problem()),
-]
+pytestmark = opt_in_marks()
 
 
 @pytest.fixture

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import given, strategies as st
 
 from gripper_logic import (
     Condition,
@@ -16,36 +16,7 @@ from gripper_logic import (
     Reason,
     Result,
 )
-from hypothesis_profiles import examples
-
-EPS = 1e-12
-SETTINGS = settings(max_examples=examples(150), deadline=None, database=None)
-
-
-@st.composite
-def configs(draw) -> GripperConfig:
-    """Valid configurations; the times scale with the stroke so that all events happen."""
-    limit = draw(st.floats(0.01, 0.2))
-    max_width = draw(st.floats(0.005, 1.0)) * limit
-    grip_vel = draw(st.floats(0.001, 0.1))
-    stroke = max_width / grip_vel
-    stall_time = draw(st.floats(0.01, 0.3)) * stroke
-    try:
-        return GripperConfig(
-            max_width=max_width,
-            grip_vel=grip_vel,
-            tolerance=draw(st.floats(0.001, 0.4)) * max_width,
-            stall_distance=draw(st.floats(0.01, 0.5)) * grip_vel * stall_time,
-            stall_time=stall_time,
-            motion_timeout=draw(st.sampled_from([0.0, 1.1, 3.0])) * stroke,
-            hold_vel=draw(st.floats(0.0, 1.0)) * grip_vel,
-            width_timeout=draw(st.floats(0.005, 0.3)) * stroke,
-            max_width_limit=limit,
-        ).validated()
-    except ConfigError:
-        assume(False)
-        raise  # unreachable: assume(False) aborts the example
-
+from logic_cases import EPS, SETTINGS, configs
 
 COMMANDS = st.sampled_from(["open", "close", "open", "close", "stop", "disable", "enable"])
 FEEDS = st.sampled_from(["measure"] * 6 + ["none", "nan", "inf"])
