@@ -276,8 +276,8 @@ class _Row(NamedTuple):
     held: _Held = _Held.KEEP
 
 
-def _build_transitions() -> types.MappingProxyType:
-    S, O, C = Mode.STANDBY, Mode.OPENING, Mode.CLOSING
+def _build_transitions() -> types.MappingProxyType[tuple[Mode, _Event], _Row]:
+    S, O, C = Mode.STANDBY, Mode.OPENING, Mode.CLOSING  # noqa: E741  (the table reads as one)
     E, K = _Event, Condition
     table = {
         (S, E.OPEN): _Row(O, K.MOVING, None, _Held.CLEAR),
@@ -342,7 +342,7 @@ class GripperLogic:
         self._since_width = 0.0     # time since the last valid width
         self._held_width = 0.0
         self._holding = False       # hold squeeze active
-        self._target = None         # width a move heads for; None: the end of its direction
+        self._target: float | None = None   # width a move heads for; None: the end of its direction
         self._velocity = 0.0
         self._rejected = 0
         self._elapsed = 0.0         # time the current motion has been commanded: counted
@@ -463,7 +463,7 @@ class GripperLogic:
                 self._rejected += 1
             if not self._enabled:
                 return 0.0
-            if measured:
+            if measured and width is not None:     # (measured implies a width)
                 self._take_width(float(width))
             else:
                 self._since_width += dt
