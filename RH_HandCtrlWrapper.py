@@ -37,27 +37,26 @@ import gripper_logic as gl
 import rh_hardware as rh
 import rh_services as services
 from rh_data_path import STATUS_FIELDS, DataPath
-from rh_parameters import (ACTIVATION_PARAMS, DEFAULT_RAW, INIT_PARAMS,
-                           LENGTH_UNIT_PARAMS, PARAMETER_NAMES, PARAMETERS, SettingsError,
-                           in_unit, parse_settings, parse_value, refusal, spec_list)
+from rh_parameters import (
+    ACTIVATION_PARAMS,
+    DEFAULT_RAW,
+    INIT_PARAMS,
+    LENGTH_UNIT_PARAMS,
+    PARAMETER_NAMES,
+    PARAMETERS,
+    SettingsError,
+    in_unit,
+    parse_settings,
+    parse_value,
+    refusal,
+    spec_list,
+)
 from rtmlite.runtime import RTC, OpenRTM_aist
 
 log = logging.getLogger("RH_HandCtrlWrapper")
 
 TYPE_NAME = "RH_HandCtrlWrapper"
 CATEGORY = "Manipulator"
-SERVICE_PORT = "ComRHHandWrap"
-SERVICE_TYPE = "com_tool_ctrl"
-SERVICE_INSTANCE = "com_tool_ctrl"
-"""The provider's interface instance name. rtcon pairs service ports by instance name, so
-an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
-GRIPPER_PORT = "Gripper"
-GRIPPER_TYPE = "RTC::Gripper"
-GRIPPER_INSTANCE = "Gripper"
-STATE_PORT = "GripperState"
-MCI_PORT = "ManipulatorCommonInterface_Middle"
-MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
-MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
 
 MAX_READS_PER_CYCLE = 64
 """Bound on samples taken from one InPort per cycle, so a flooding peer cannot stall the
@@ -107,14 +106,14 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._th_out = OpenRTM_aist.OutPort("Th", self._d_th)
         self._jgv_out = OpenRTM_aist.OutPort("JointGripVel", self._d_jgv)
         self._status_out = OpenRTM_aist.OutPort("GripperStatus", self._d_status)
-        self._service_port = OpenRTM_aist.CorbaPort(SERVICE_PORT)
+        self._service_port = OpenRTM_aist.CorbaPort(rh.SERVICE_PORT)
         commands = services.Commands(self._logic)
         self._service = services.ComToolCtrl(commands)
         self._d_state = RTC.GripperState(RTC.Time(0, 0), RTC.GRIPPER_STATE_UNKNOWN)
-        self._state_out = OpenRTM_aist.OutPort(STATE_PORT, self._d_state)
-        self._gripper_port = OpenRTM_aist.CorbaPort(GRIPPER_PORT)
+        self._state_out = OpenRTM_aist.OutPort(rh.STATE_PORT, self._d_state)
+        self._gripper_port = OpenRTM_aist.CorbaPort(rh.GRIPPER_PORT)
         self._gripper_service = services.GripperService(commands, RTC)
-        self._mci_port = OpenRTM_aist.CorbaPort(MCI_PORT)
+        self._mci_port = OpenRTM_aist.CorbaPort(rh.MCI_PORT)
         self._mci_service = services.ManipulatorMiddle(commands)
         self._offered = frozenset()          # the optional interfaces, fixed at creation
         self._outputs_live = False
@@ -123,23 +122,23 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
     # lifecycle ------------------------------------------------------------------------
 
     def onInitialize(self):
-        for p, holder in zip(PARAMETERS, self._holders):
+        for p, holder in zip(PARAMETERS, self._holders, strict=True):
             self.bindParameter(p.name, holder, p.default)
         self.addInPort("JointVel", self._jointvel_in)
         self.addInPort("ThPos", self._thpos_in)
         self.addOutPort("Th", self._th_out)
         self.addOutPort("JointGripVel", self._jgv_out)
         self.addOutPort("GripperStatus", self._status_out)
-        self._service_port.registerProvider(SERVICE_INSTANCE, SERVICE_TYPE, self._service)
+        self._service_port.registerProvider(rh.SERVICE_INSTANCE, rh.SERVICE_TYPE, self._service)
         self.addPort(self._service_port)
         self._offered = self._take_init_parameters().interfaces
         if "gripper" in self._offered:
-            self.addOutPort(STATE_PORT, self._state_out)
-            self._gripper_port.registerProvider(GRIPPER_INSTANCE, GRIPPER_TYPE,
+            self.addOutPort(rh.STATE_PORT, self._state_out)
+            self._gripper_port.registerProvider(rh.GRIPPER_INSTANCE, rh.GRIPPER_TYPE,
                                                 self._gripper_service)
             self.addPort(self._gripper_port)
         if "mci" in self._offered:
-            self._mci_port.registerProvider(MCI_INSTANCE, MCI_TYPE, self._mci_service)
+            self._mci_port.registerProvider(rh.MCI_INSTANCE, rh.MCI_TYPE, self._mci_service)
             self.addPort(self._mci_port)
         log.info("interfaces beside the spec's: %s", ", ".join(sorted(self._offered)) or "none")
         return RTC.RTC_OK
@@ -308,7 +307,8 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         activation, the init ones (interfaces) only at creation; the first activation
         fails without a valid layout. Returns False only then.
         """
-        raw = {name: str(holder[0]) for name, holder in zip(PARAMETER_NAMES, self._holders)}
+        raw = {name: str(holder[0]) for name, holder in zip(PARAMETER_NAMES, self._holders,
+                                                                strict=True)}
         self._seen = [holder[0] for holder in self._holders]
         in_force = self._in_force
         candidate = dict(raw)

@@ -9,12 +9,15 @@ min(grip_vel, speed limit) in magnitude, whatever the gripper logic computed.
 """
 from __future__ import annotations
 
+import enum
 import logging
 import math
+from collections.abc import Sequence
 
 import gripper_logic as gl
 import rh_hardware as rh
 from rh_parameters import Settings
+from rtmlite.ratelimit import RateLimitedLog
 
 log = logging.getLogger("RH_HandCtrlWrapper")   # the component's logger: its messages
 
@@ -22,27 +25,6 @@ STATUS_FIELDS = ("mode", "condition", "width", "held_width", "reason")
 UNKNOWN_WIDTH = -1.0
 WARNING_INTERVAL = 5.0
 """Seconds between two warnings about the same kind of bad input."""
-
-
-class RateLimitedWarning:
-    """Warn at once the first time, then at most every ``interval`` s with a count."""
-
-    def __init__(self, logger: logging.Logger, interval: float = WARNING_INTERVAL):
-        self._log = logger
-        self._interval = interval
-        self._next = -math.inf
-        self._suppressed = 0
-
-    def __call__(self, now: float, msg: str, *args) -> None:
-        if now < self._next:
-            self._suppressed += 1
-            return
-        if self._suppressed:
-            msg += " (%d similar not logged in the last %.0f s)"
-            args += (self._suppressed, self._interval)
-        self._log.warning(msg, *args)
-        self._suppressed = 0
-        self._next = now + self._interval
 
 
 class DataPath:
@@ -58,8 +40,8 @@ class DataPath:
         self.dropped = {"ThPos": 0, "JointVel": 0}
         self.clamped = 0
         """Gripper velocities the last line of defence had to change (it never should)."""
-        self._warn = {"ThPos": RateLimitedWarning(log), "JointVel": RateLimitedWarning(log),
-                      "JointGripVel": RateLimitedWarning(log)}
+        self._warn = {port: RateLimitedLog(log, WARNING_INTERVAL)
+                      for port in ("ThPos", "JointVel", "JointGripVel")}
         self.settings = settings
         self.layout(settings.jointnum, settings.unit)
         self.reset(0.0)
@@ -87,14 +69,15 @@ class DataPath:
 
     def reset(self, now: float) -> None:
         """Forget the inputs (at activation): no width yet, joint velocities stale, zeros out."""
-        self.width = None
+        self.width: float | None = None
         self._jointvel_time = -math.inf
         self._jointvel_fresh = False
-        self._mode_seen = self._cond_seen = None
+        self._mode_seen: int | None = None
+        self._cond_seen: int | None = None
         self._next_status = now
         self.stop_output()
 
-    def take_thpos(self, values, now: float) -> bool:
+    def take_thpos(self, values: Sequence[float], now: float) -> bool:
         """A ThPos sample: copy its angles to ``th`` and its width (m) to ``width``.
 
         Returns False, counting and (rate-limited) warning, for a wrong length, a value
@@ -110,7 +93,7 @@ class DataPath:
         self.width = values[n] / self._per_metre
         return True
 
-    def take_jointvel(self, values, now: float) -> bool:
+    def take_jointvel(self, values: Sequence[float], now: float) -> bool:
         """A JointVel sample; it stays in use until ``jointvel_timeout`` after ``now``."""
         n = self.jointnum
         if not self._valid("JointVel", values, n, now, "%d joint velocities" % n):
@@ -119,7 +102,8 @@ class DataPath:
         self._jointvel_time = now
         return True
 
-    def _valid(self, port: str, values, length: int, now: float, what: str) -> bool:
+    def _valid(self, port: str, values: Sequence[float], length: int, now: float,
+               what: str) -> bool:
         if len(values) == length and self._within_bounds(port, values):
             return True
         if len(values) != length:
@@ -132,11 +116,11 @@ class DataPath:
             except rh.PortDataError as err:
                 problem = str(err)
         self.dropped[port] += 1
-        self._warn[port](now, "%s: dropped a sample: %s; %d dropped since start",
-                         port, problem, self.dropped[port])
+        self._warn[port].warning("%s: dropped a sample: %s; %d dropped since start",
+                                 port, problem, self.dropped[port], now=now)
         return False
 
-    def _within_bounds(self, port: str, values) -> bool:
+    def _within_bounds(self, port: str, values: Sequence[float]) -> bool:
         """The 1 kHz path: one comparison per value, no exception. NaN and infinities fail
         the comparisons, so this accepts exactly what check_finite and _check_plausible
         accept; they run only for a sample that fails, to say what is wrong."""
@@ -157,7 +141,7 @@ class DataPath:
         except TypeError:           # not a number: the detailed check names it
             return False
 
-    def _check_plausible(self, port: str, values) -> None:
+    def _check_plausible(self, port: str, values: Sequence[float]) -> None:
         """PortDataError for finite values that no working unit or RMRC sends."""
         n = self.jointnum
         if port == "ThPos":
@@ -194,10 +178,10 @@ class DataPath:
         bound = self._velocity_bound
         sent = math.copysign(bound, velocity) if math.isfinite(velocity) else 0.0
         self.clamped += 1
-        self._warn["JointGripVel"](
-            now, "JointGripVel: the gripper logic commanded %r m/s, beyond min(grip_vel, "
+        self._warn["JointGripVel"].warning(
+            "JointGripVel: the gripper logic commanded %r m/s, beyond min(grip_vel, "
             "speed limit) = %g m/s: %g m/s sent; %d clamped since start",
-            velocity, bound, sent, self.clamped)
+            velocity, bound, sent, self.clamped, now=now)
         return sent
 
     def stop_output(self) -> None:
@@ -242,7 +226,7 @@ class DataPath:
                  ", holding an object at %.4g %s" % (held, self.unit.value) if held else "")
 
 
-def _name(enum_type, value: float) -> str:
+def _name(enum_type: type[enum.IntEnum], value: float) -> str:
     """A code's name for log lines; -1 where the enum has none means "not active"."""
     try:
         return enum_type(int(value)).name

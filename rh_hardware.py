@@ -2,7 +2,8 @@
 
 What the unit IS: its joints and their limits, its links, the gripper's stroke and speed
 limit, the bounds of plausible port data, :class:`LengthUnit`; and the port layouts
-(split/join/check functions, :class:`PortDataError`). Nothing here knows CORBA, the
+(split/join/check functions, :class:`PortDataError`) and the names of the service ports
+(:data:`SERVICE_PORT` and the rest of that section). Nothing here knows CORBA, the
 gripper state machine or a hardware backend (:mod:`rh_unit`).
 
 Internally every length is in metres and every angle in radians; :class:`LengthUnit`
@@ -21,15 +22,19 @@ from __future__ import annotations
 import enum
 import math
 import operator
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
+from typing import SupportsIndex
 
 __all__ = [
     "GRIP_FORCE_N", "GRIPPER_FINGER_HEIGHT_M", "GRIPPER_FINGER_LENGTH_M",
     "GRIPPER_FINGER_THICKNESS_M", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
-    "RHHardwareError", "RH_JOINTS", "check_finite", "check_jointnum", "check_length",
+    "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MCI_INSTANCE", "MCI_PORT", "MCI_TYPE",
+    "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_TYPE",
+    "STATE_PORT",
+    "check_finite", "check_jointnum", "check_length",
     "check_magnitude", "check_width", "join_joint_grip_vel", "join_thpos", "joints_for",
     "split_joint_grip_vel", "split_thpos",
 ]
@@ -56,7 +61,7 @@ class Joint:
     lower_limit: float
     upper_limit: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.kind not in ("turn", "bend"):
             raise ValueError(f"joint {self.name}: kind must be 'turn' or 'bend', "
                              f"got {self.kind!r}")
@@ -99,16 +104,16 @@ PLAUSIBLE_JOINT_SPEED_RAD_S = 2.0 * math.pi
 PLAUSIBLE_WIDTH_MARGIN_M = 0.01
 
 
-def check_jointnum(jointnum) -> int:
+def check_jointnum(jointnum: SupportsIndex) -> int:
     """jointnum as an int >= 1; configuration errors are ValueError, not PortDataError."""
     if isinstance(jointnum, bool):
         raise TypeError(f"jointnum must be an integer, got {jointnum!r}")
-    jointnum = operator.index(jointnum)
-    if jointnum < 1:
-        raise ValueError(f"jointnum must be >= 1, got {jointnum}")
-    if jointnum > MAX_JOINTNUM:
-        raise ValueError(f"jointnum must be <= {MAX_JOINTNUM}, got {jointnum}")
-    return jointnum
+    number = operator.index(jointnum)
+    if number < 1:
+        raise ValueError(f"jointnum must be >= 1, got {number}")
+    if number > MAX_JOINTNUM:
+        raise ValueError(f"jointnum must be <= {MAX_JOINTNUM}, got {number}")
+    return number
 
 
 def joints_for(jointnum: int) -> tuple[Joint, ...]:
@@ -131,7 +136,7 @@ class LengthUnit(enum.Enum):
     @classmethod
     def parse(cls, text: LengthUnit | str) -> LengthUnit:
         """"m" or "mm" (surrounding blanks ignored; case matters: "Mm" is not "mm")."""
-        if isinstance(text, cls):
+        if isinstance(text, LengthUnit):
             return text
         try:
             return cls(text.strip())
@@ -151,6 +156,27 @@ class LengthUnit(enum.Enum):
 
 
 _PER_METRE = {"m": 1.0, "mm": 1000.0}
+
+
+# --- the service ports ----------------------------------------------------------------
+
+SERVICE_PORT = "ComRHHandWrap"
+"""The component's service port, providing the com_tool_ctrl interface."""
+SERVICE_TYPE = "com_tool_ctrl"
+"""The provided interface's type name (the IDL interface)."""
+SERVICE_INSTANCE = "com_tool_ctrl"
+"""The provider's interface instance name. rtcon pairs service ports by instance name, so
+an RMRC-side consumer must use the same one (or an explicit mapping, README)."""
+GRIPPER_PORT = "Gripper"
+"""The RTC::Gripper provider's port (beyond the spec)."""
+GRIPPER_TYPE = "RTC::Gripper"
+GRIPPER_INSTANCE = "Gripper"
+STATE_PORT = "GripperState"
+"""The OutPort of RTC::GripperState samples."""
+MCI_PORT = "ManipulatorCommonInterface_Middle"
+"""The JARA MCI Middle provider's port (beyond the spec)."""
+MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
+MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
 
 
 # --- port layouts (pure) --------------------------------------------------------------

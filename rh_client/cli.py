@@ -42,24 +42,32 @@ import time
 from omniORB import CORBA
 
 from rh_client import codes, interrupts, portio
-from rh_client.errors import (ConnectError, NotActiveError, NotFoundError, RTCError,
-                              describe, is_not_active)
+from rh_client.errors import (
+    ConnectError,
+    NotActiveError,
+    NotFoundError,
+    RTCError,
+    describe,
+    is_not_active,
+)
 from rh_client.naming import DEFAULT_NAMING, Naming, split_rtshell_path
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 from rh_client.ports import connect_service, find_port, nv_dict
+from rh_hardware import (
+    MCI_INSTANCE,
+    MCI_PORT,
+    MCI_TYPE,
+    SERVICE_INSTANCE,
+    SERVICE_PORT,
+    SERVICE_TYPE,
+)
 from rh_idl import JARA_ARM, _GlobalIDL
 
 EXIT = {
     "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
     "not_active": 5, "not_found": 6, "communication": 7, "no_samples": 8, "mismatch": 9,
 }
-SERVICE_PORT = "ComRHHandWrap"
-SERVICE_TYPE = "com_tool_ctrl"
-SERVICE_INSTANCE = "com_tool_ctrl"
 STATUS_PORT = "GripperStatus"
-MCI_PORT = "ManipulatorCommonInterface_Middle"
-MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
-MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
 PER_METRE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 DEFAULT_EPSILON = "5mm"
 DEFAULT_COMPONENT = "RH_HandCtrlWrapper0"
@@ -74,7 +82,8 @@ def length(text):
     try:
         value = float(match.group(1)) / PER_METRE[match.group(2) or "m"]
     except (AttributeError, ValueError):
-        raise argparse.ArgumentTypeError("%r is not a length (e.g. 30mm, 3cm, 0.03)" % text)
+        raise argparse.ArgumentTypeError(
+            "%r is not a length (e.g. 30mm, 3cm, 0.03)" % text) from None
     if not (math.isfinite(value) and value >= 0.0):
         raise argparse.ArgumentTypeError("%r: a length must be finite and >= 0" % text)
     return value

@@ -175,7 +175,7 @@ class DataType:
         lengths = self._sequence_lengths(len(texts))
         feed = _Feed(texts, lengths)
         members = [_build(member, feed, name) for name, member in self._fields]
-        values = dict(zip((n for n, _ in self._fields), members))
+        values = dict(zip((n for n, _ in self._fields), members, strict=True))
         values["tm"] = tm if tm is not None else now()
         args = [values[n] for n, _ in _members(self._desc)]
         return self.cls(*args)

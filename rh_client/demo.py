@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import os
 import signal
 import subprocess
 import sys
 import time
 
-from rh_client import codes, plot
-from rh_client import system as rhsystem
+from rh_client import codes, plot, system as rhsystem
 from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
@@ -38,7 +38,9 @@ class Recorder:
     """The three streams of the run, each a Samples record: (arrival time, value)."""
 
     def __init__(self, t0, jointnum=6):
-        last = (lambda s: s.data[jointnum] if len(s.data) > jointnum else None)
+        def last(s):
+            return s.data[jointnum] if len(s.data) > jointnum else None
+
         self.t0 = t0
         self.streams = {"width": Samples(last), "velocity": Samples(last),
                         "status": Samples(lambda s: tuple(s.data))}
@@ -245,6 +247,9 @@ def _main(argv):
     parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
                         help="width of the simulated object [m] (default %(default)s)")
     args = parser.parse_args(argv)
+    if importlib.util.find_spec("matplotlib") is None:   # before the run, not after it
+        parser.error("run.png needs matplotlib: pip install 'rh-handctrlwrapper[demo]' "
+                     "(make demo installs it)")
     previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return run(args)

@@ -68,7 +68,7 @@ def log_png(path, rows, title=None):
     if not ports:
         raise ValueError("no samples to plot")
     pyplot, fig, axes = _stacked(len(ports))
-    for axis, port in zip(axes, ports):
+    for axis, port in zip(axes, ports, strict=True):
         mine = [row for row in rows if row.port == port]
         width = min(MAX_LINES, max(len(row.values) for row in mine))
         for column in range(width):

@@ -91,7 +91,7 @@ class RateSummary:
         for label, arrivals in self._arrivals.items():
             previous = self._last[label]
             times = ([previous] if previous is not None else []) + arrivals
-            gaps = [b - a for a, b in zip(times, times[1:])]
+            gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
             gap_text = ("gaps mean %.2f ms, max %.2f ms" % (
                 1000.0 * sum(gaps) / len(gaps), 1000.0 * max(gaps))) if gaps else "no gaps"
             print("%-32s %8.1f Hz  %6d samples in %.2f s  %s" % (

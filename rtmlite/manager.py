@@ -22,11 +22,20 @@ import time
 from omniORB import CORBA
 from rtctree.rtc import RTC
 
-from rtmlite import naming
-from rtmlite import orb as _orb
-from rtmlite.managerconfig import (INHERITED_KEYS, LOG_LEVELS, OPENRTM_VERSION, RTMLITE_VERSION,
-                                   ConfigError, ManagerError, load_config, orb_args, split_list,
-                                   to_bool, unsupported_settings)
+from rtmlite import naming, orb as _orb
+from rtmlite.managerconfig import (
+    INHERITED_KEYS,
+    LOG_LEVELS,
+    OPENRTM_VERSION,
+    RTMLITE_VERSION,
+    ConfigError,
+    ManagerError,
+    load_config,
+    orb_args,
+    split_list,
+    to_bool,
+    unsupported_settings,
+)
 from rtmlite.properties import Properties
 
 log = logging.getLogger(__name__)
@@ -117,7 +126,7 @@ def parse_component_args(comp_args):
         if len(fields) != 6 or fields[0] != "RTC":
             raise ValueError("invalid component id %r: want RTC:vendor:category:"
                              "implementation_id:language:version" % head)
-        for key, value in zip(_COMPONENT_ID_FIELDS, fields[1:]):
+        for key, value in zip(_COMPONENT_ID_FIELDS, fields[1:], strict=True):
             comp_id.setProperty(key, value)
     else:
         comp_id.setProperty("implementation_id", head.strip())

@@ -8,13 +8,12 @@ import io
 
 import omniORB
 import pytest
+from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 
-from rh_client import cli
-from rh_client import codes
+from rh_client import cli, codes
 from rh_client.orb import get_orb
 from rh_client.ports import Connection, Samples, connect_service, find_port
 from rh_idl import JARA_ARM, RTC as RH_RTC
-from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 from system_probes import MAX_WIDTH, OBJECT, WRAPPER, component, service, tap, wait_standby
 
 TOLERANCE = 0.0005

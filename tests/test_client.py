@@ -12,10 +12,8 @@ import threading
 import pytest
 
 import rtsupport
-from rh_client import cli
-from rh_client import codes
+from rh_client import cli, codes, system as rhsystem
 from rh_client.orb import endpoint_for, get_orb
-from rh_client import system as rhsystem
 from system_probes import connectors
 
 WRAPPER = rhsystem.WRAPPER
@@ -97,7 +95,7 @@ def test_wait_reports_the_grasp_and_how_motions_end(orb, whole):
                      r"object of 0\.03 m\)", output), output
     result = {}
     waiter = threading.Thread(target=lambda: result.update(
-        zip(("status", "output"), gripper(naming, "open", "--wait"))))
+        zip(("status", "output"), gripper(naming, "open", "--wait"), strict=True)))
     waiter.start()
     rtsupport.wait_until(lambda: gripper(naming, "mode")[1].startswith("1 OPENING"),
                          what="opening")

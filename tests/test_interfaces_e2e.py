@@ -7,12 +7,17 @@ import io
 
 import pytest
 
-from interface_probes import (ALL_PORTS, MCI, SPEC_PORTS, check_mci,
-                              check_rh_gripper_move_and_expect, check_rtc_gripper, port_names,
-                              rh_gripper)
-from rh_client import cli
-from rh_client import codes
-from rh_client import system as rhsystem
+from interface_probes import (
+    ALL_PORTS,
+    MCI,
+    SPEC_PORTS,
+    check_mci,
+    check_rh_gripper_move_and_expect,
+    check_rtc_gripper,
+    port_names,
+    rh_gripper,
+)
+from rh_client import cli, codes, system as rhsystem
 from system_probes import OBJECT, WRAPPER, service, wait_standby
 
 

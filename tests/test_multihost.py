@@ -21,8 +21,7 @@ import time
 import pytest
 
 import rtsupport
-from rh_client import cli, codes, netns, processes, rtcconf
-from rh_client import system as rhsystem
+from rh_client import cli, codes, netns, processes, rtcconf, system as rhsystem
 from rh_client.system import RMRC, UNIT, WRAPPER
 
 NAMING = "198.18.0.1:2809"
@@ -411,7 +410,7 @@ def test_link_outage_with_supervisor_heals_within_2s(deployment, seconds):
     final = deployment.connectors()
     remade = deployment.remade()
     wired_at = []
-    for spec, (src, dst) in final.items():
+    for src, dst in final.values():
         (connector_id,) = set(src) & set(dst)
         wired_at.append(remade.get(connector_id, t_back))   # not remade: it survived
     print("outage %d s: wired again %.2f s after the link came back" % (

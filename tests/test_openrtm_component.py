@@ -22,10 +22,8 @@ import time
 import pytest
 
 import rtsupport
-from openrtm_mixed import (LAUNCHERS, OPENRTM_PYTHON, env_for, opt_in_marks, start_mixed,
-                           stop_mixed)
-from rh_client import cli
-from rh_client import codes
+from openrtm_mixed import LAUNCHERS, OPENRTM_PYTHON, env_for, opt_in_marks, start_mixed, stop_mixed
+from rh_client import cli, codes
 from system_probes import WRAPPER, closing_speed, connectors, service, wait_standby
 
 EXIT = cli.EXIT

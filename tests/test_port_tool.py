@@ -12,11 +12,10 @@ import sys
 
 import pytest
 
-import rtsupport
 import openrtm_mixed
+import rtsupport
 from openrtm_mixed import OPENRTM_PYTHON, env_for
-from rh_client import datatypes, porttool
-from rh_client import system as rhsystem
+from rh_client import datatypes, porttool, system as rhsystem
 from rh_client.naming import Naming
 from rh_client.ports import Samples, Tap, find_port, nv_dict
 from rh_client.processes import omninames_binary

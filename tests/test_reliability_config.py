@@ -10,8 +10,8 @@ import RH_HandCtrlWrapper as w
 import rh_hardware as rh
 import rh_parameters as params
 import rh_unit
-from rtsupport import rtshell, wait_until
 from corba_peer import WRAPPER, Component, Injector, Tap, service, thpos
+from rtsupport import rtshell, wait_until
 
 BAD = [  # (parameter, value, why: a regular expression of how the message says it)
     ("max_width", "-0.01", "must be > 0"),
@@ -67,7 +67,8 @@ def test_the_largest_arm_is_accepted_and_bounded_everywhere():
         rh.joints_for(rh.MAX_JOINTNUM + 1)
     with pytest.raises(ValueError, match="jointnum must be <= "):
         rh_unit.SimulatedUnit(jointnum=10 ** 9)    # would otherwise allocate gigabytes
-    spec = dict(zip(w.rh_handctrlwrapper_spec[0::2], w.rh_handctrlwrapper_spec[1::2]))
+    spec = dict(zip(w.rh_handctrlwrapper_spec[0::2], w.rh_handctrlwrapper_spec[1::2],
+                    strict=False))
     assert spec["conf.__constraints__.jointnum"] == "1<=x<=%d" % rh.MAX_JOINTNUM
 
 

@@ -5,13 +5,13 @@ import logging
 
 import pytest
 from omniORB import CORBA
+from rtctree.rtc import RTC
 
 import gripper_logic as gl
 import rh_hardware as rh
 import rh_parameters as params
 import rh_services as services
 from rh_idl import JARA_ARM
-from rtctree.rtc import RTC
 
 DT = 0.001
 

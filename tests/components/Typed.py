@@ -12,7 +12,7 @@ Run directly (``python Typed.py -f rtc.conf``).
 """
 import sys
 
-from rtmlite.runtime import OpenRTM_aist, RTC
+from rtmlite.runtime import RTC, OpenRTM_aist
 
 typed_spec = ["implementation_id", "Typed",
               "type_name", "Typed",

@@ -7,6 +7,7 @@ from __future__ import annotations
 from hypothesis import assume, settings, strategies as st
 
 from gripper_logic import ConfigError, GripperConfig, GripperLogic, Mode
+from hypothesis_profiles import examples
 
 DT = 0.001
 CFG = GripperConfig()
@@ -46,7 +47,7 @@ def run(logic: GripperLogic, plant: Plant, max_steps: int = 100_000, dt: float =
 
 
 EPS = 1e-12
-SETTINGS = settings(max_examples=150, deadline=None, database=None)
+SETTINGS = settings(max_examples=examples(150), deadline=None, database=None)
 
 
 @st.composite

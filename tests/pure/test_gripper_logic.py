@@ -23,7 +23,6 @@ from gripper_logic import (
 )
 from logic_cases import CFG, DT, TOL, Plant, run, started
 
-
 # --- codes --------------------------------------------------------------------------
 
 def test_spec_codes_are_kept_exactly():
