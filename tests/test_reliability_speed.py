@@ -12,6 +12,7 @@ from corba_peer import UNIT, WRAPPER, Component, N, Tap, link, service
 from rtsupport import rtshell, wait_until
 
 GRIP_VEL, HOLD_VEL, OBJECT = 0.01, 0.005, 0.03
+PATIENT = {"dataport.corba_cdr.call_timeout": "5"}   # s, for every connector of the test
 REFUSED = [  # (parameter, value, how the refusal says why)
     ("grip_vel", "1e308", r"1e\+308 m/s is above the gripper speed limit of 0.05 m/s"),
     ("grip_vel", "1e3", r"1000 m/s is above the gripper speed limit of 0.05 m/s"),
@@ -32,8 +33,10 @@ def system(module_processes, naming, tmp_path_factory):
     unit = Component(module_processes, directory, naming, UNIT,
                      params={"object_width": repr(OBJECT), "width": "0.07",
                              "command_timeout": "10"})
-    link(unit.port("ThPos"), wrapper.port("ThPos"))
-    link(wrapper.port("JointGripVel"), unit.port("JointGripVel"))
+    # and pushes that may wait that long: a flush connector whose call times out is
+    # dropped (OpenRTM's rule), which would end the close in the watchdog
+    link(unit.port("ThPos"), wrapper.port("ThPos"), **PATIENT)
+    link(wrapper.port("JointGripVel"), unit.port("JointGripVel"), **PATIENT)
     assert unit.activate() == RTC.RTC_OK
     assert wrapper.activate() == RTC.RTC_OK
     yield wrapper, unit
@@ -47,7 +50,7 @@ def rtconf_get(comp, name):
 
 def test_absurd_speeds_are_refused_and_a_close_never_exceeds_grip_vel(system):
     wrapper, _ = system
-    tap = Tap(wrapper.port("JointGripVel"))
+    tap = Tap(wrapper.port("JointGripVel"), **PATIENT)
     conn, svc = service(wrapper.port("ComRHHandWrap"))
     try:
         wait_until(lambda: svc.get_cond() == 1, 10.0, what="the gripper open (width known)")
