@@ -29,8 +29,9 @@ EC: 5 ms → 2/3 of the slots lost; 100 µs → mean lateness ~120 µs, p99 peri
 
 State changes requested from ORB threads (activate/deactivate/reset) are applied at the
 start of the next tick, as OpenRTM does; the caller then waits (at most
-``transition_timeout``, 0.5 s by default) until that tick has finished, so the call returns
-the real outcome (synchronous transitions of OpenRTM 1.2/2.x). Called from the EC thread
+``transition_timeout``, 0.5 s by default) until the state machine has come to rest after
+it (``curr`` is ``next``), so the call returns the real outcome (synchronous transitions
+of OpenRTM 1.2/2.x) and a state query right after agrees with it. Called from the EC thread
 itself (a callback deactivating its own component) the request is queued and the call
 returns ``RTC_OK`` at once instead of dead-locking.
 
@@ -38,9 +39,10 @@ Differences from OpenRTM-aist-Python 2.1.0, on purpose:
 * ``add_component``/``remove_component`` take effect immediately (PY commits an add only
   at the next tick, so a remove right after an add failed).
 * ``activate_component`` etc. on a stopped EC return ``PRECONDITION_NOT_MET`` (PY queued it).
-* after the transition tick, landing in ERROR (``on_activated`` or the first ``on_execute``
-  failed) gives ``PRECONDITION_NOT_MET`` deterministically, not depending on when the
-  caller polled.
+* landing in ERROR (``on_activated`` or the first ``on_execute`` failed) gives
+  ``PRECONDITION_NOT_MET`` deterministically, not depending on when the caller polled; the
+  call returns once the state machine is at rest, so the state then already reads ERROR
+  (the tick after the failure, which runs ``on_aborting``).
 """
 import ctypes
 import functools
@@ -150,7 +152,7 @@ class _Member:
     """
 
     __slots__ = ("ref", "handle", "owner", "curr", "next", "lock", "request", "request_seq",
-                 "consumed_seq", "consumed_at", "settled_seq", "outcome") + _CALLBACKS
+                 "consumed_seq", "settled_seq", "outcome") + _CALLBACKS
 
     def __init__(self, ref, handle, lock, servant=None, owner=False, name="?"):
         self.ref = ref
@@ -160,17 +162,16 @@ class _Member:
         self.lock = lock              # the EC's condition: guards request* and settle
         self.request = None
         self.request_seq = self.consumed_seq = self.settled_seq = 0
-        self.consumed_at = -1
-        self.outcome = (INACTIVE, INACTIVE)
+        self.outcome = INACTIVE       # the state a settled request came to rest in
         remote = _RemoteAction(ref, name) if servant is None else None
         for op in _CALLBACKS:
             setattr(self, op, getattr(servant, op) if remote is None else remote.bind(op))
 
-    def pre(self, tick):
+    def pre(self):
         """Apply a pending request, then exit/entry actions of a state change."""
         if self.request is not None:
             with self.lock:
-                self._consume(tick)
+                self._consume()
         curr = self.curr
         if curr is self.next:
             return
@@ -186,7 +187,7 @@ class _Member:
         elif new is ERROR:
             self.on_aborting(self.handle)
 
-    def _consume(self, tick):
+    def _consume(self):
         request = self.request
         if request is _ACTIVATE:
             if self.curr is INACTIVE and self.next is not ERROR:
@@ -198,12 +199,15 @@ class _Member:
             self.next = INACTIVE
         self.request = None
         self.consumed_seq = self.request_seq
-        self.consumed_at = tick
 
-    def settle(self, tick):
-        """End of the tick that applied a request: record the outcome for its waiter."""
-        if self.consumed_at == tick:
-            self.outcome = (self.curr, self.next)
+    def settle(self):
+        """End of a tick: once an applied request has come to rest (``curr`` is ``next``),
+        record the outcome for its waiter. A failed ``on_activated`` or first ``on_execute``
+        leaves ``next`` ERROR for one more tick; waiting for it means the caller's
+        PRECONDITION_NOT_MET comes with the state already ERROR, as OpenRTM answers it
+        only once the state reads ERROR."""
+        if self.settled_seq != self.consumed_seq and self.curr is self.next:
+            self.outcome = self.curr
             self.settled_seq = self.consumed_seq
 
     def do(self):
@@ -344,7 +348,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
             members = self._members
             try:
                 for m in members:
-                    m.pre(tick)
+                    m.pre()
                 for m in members:
                     m.do()
                 for m in members:
@@ -355,7 +359,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
             if self._waiters:
                 with self._cv:
                     for m in members:
-                        m.settle(tick)
+                        m.settle()
                     self._cv.notify_all()
             end = monotonic()
             if end - start > self._max_busy:
@@ -424,14 +428,17 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
                 done = self._cv.wait_for(lambda: m.settled_seq >= seq, self._timeout[kind])
             finally:
                 self._waiters -= 1
-            curr, nxt = m.outcome if done else (m.curr, m.next)
+            if done:
+                state = m.outcome
+            else:                     # a tick may still have come to rest right after the timeout
+                state = m.curr if m.curr is m.next else None
         target = ACTIVE if kind is _ACTIVATE else INACTIVE
-        if curr is target and nxt is target:
+        if state is target:
             return OK
-        if not done:
+        if state is None:
             _log.error("%s: %s_component: no transition within %.3f s (EC blocked?)",
                        self._name, kind, self._timeout[kind])
-        elif ERROR in (curr, nxt):
+        elif state is ERROR:
             _log.error("%s: %s_component: the component went to ERROR", self._name, kind)
             return RTC.PRECONDITION_NOT_MET if kind is not _RESET else RTC.RTC_ERROR
         return RTC.RTC_ERROR

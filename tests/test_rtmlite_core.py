@@ -252,11 +252,13 @@ def test_exception_in_on_execute_goes_to_error_and_logs_one_traceback(make, capl
     ("onActivated", RTC.RTC_ERROR), ("onActivated", ValueError("bad")), ("onExecute", None),
     ("onExecute", RTC.BAD_PARAMETER), ("onStateUpdate", RTC.RTC_ERROR), ("onStateUpdate", 0)])
 def test_failing_callbacks_that_move_to_error(make, callback, value, caplog):
-    comp, ref = make()
+    # a slow EC leaves 0.2 s between the failing tick and the one that enters ERROR: the
+    # answer must wait for the latter, so the state read right after it agrees (as OpenRTM)
+    comp, ref = make(rate=5, exec_cxt__transition_timeout="10")
     ec = ec_of(ref)
     comp.results[callback] = value
     assert ec.activate_component(ref) == RTC.PRECONDITION_NOT_MET
-    wait_until(lambda: ec.get_component_state(ref) == RTC.ERROR_STATE, what="ERROR")
+    assert ec.get_component_state(ref) == RTC.ERROR_STATE
     names = comp.names()
     failed = names.index(callback)
     assert names[failed + 1:failed + 4] == ["onDeactivated", "onAborting", "onError"]
