@@ -18,6 +18,7 @@ import re
 import signal
 import subprocess
 import time
+import warnings
 
 import pytest
 
@@ -48,10 +49,33 @@ def rh_gripper(system, *args, timeout=60):
     return result.returncode, result.stdout + result.stderr
 
 
+# OpenRTM-aist-Python 2.1.0's own race (docs/compatibility.md): its publisher thread is
+# still in pushNew when disconnect tears the connector's buffer down under it
+PUBLISHER_TEARDOWN = re.compile(
+    r'Traceback \(most recent call last\):\n'
+    r'  File "[^"\n]*/OpenRTM_aist/PublisherNew\.py", line \d+, in pushNew\n'
+    r'    self\._buffer\.advanceRptr\(\)\n'
+    r'(?: *\^+\n)?'
+    r"AttributeError: 'NoneType' object has no attribute 'advanceRptr'\n")
+UPSTREAM_RACE = "OpenRTM-aist-Python's PublisherNew teardown race"
+
+
+def without_upstream_teardown_race(log):
+    """The log with OpenRTM's known publisher teardown traceback taken out; each one taken
+    out is reported as a warning (OpenRTM logs it twice, through both of its handlers)."""
+    log, found = PUBLISHER_TEARDOWN.subn("", log)
+    if found:
+        warnings.warn("%s: %d copies of its traceback in the component's log (AttributeError "
+                      "'advanceRptr' in PublisherNew.pushNew; docs/compatibility.md)"
+                      % (UPSTREAM_RACE, found), UserWarning, stacklevel=2)
+    return log
+
+
 # ---- the tests -------------------------------------------------------------------------
 
 @pytest.mark.parametrize("mixed", [{"launcher": "standalone"}, {"launcher": "rtcd2"}],
                          indirect=True, ids=["standalone", "rtcd2"])
+@pytest.mark.filterwarnings("always:%s:UserWarning" % UPSTREAM_RACE)
 def test_rh_gripper_grasps_the_object_and_opens(orb, mixed):
     status, output = rh_gripper(mixed, "cond")       # OpenRTM: no provider while INACTIVE
     assert status == EXIT["not_active"] and "not active" in output, output
@@ -70,7 +94,8 @@ def test_rh_gripper_grasps_the_object_and_opens(orb, mixed):
         # main() sets up Python logging; under rtcd2_python nobody does, so the
         # component's INFO lines are not shown there (warnings and errors reach stderr)
         assert "activated: jointnum 6, lengths in m" in log
-    assert "execution cycle failed" not in log and "Traceback" not in log, log
+    assert "execution cycle failed" not in log, log
+    assert "Traceback" not in without_upstream_teardown_race(log), log
 
 
 @pytest.mark.parametrize("mixed", [{"launcher": "standalone"}, {"launcher": "rtcd2"}],
