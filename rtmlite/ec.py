@@ -435,7 +435,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
         target = ACTIVE if kind is _ACTIVATE else INACTIVE
         if state is target:
             return OK
-        if state is None:
+        if not done:
             _log.error("%s: %s_component: no transition within %.3f s (EC blocked?)",
                        self._name, kind, self._timeout[kind])
         elif state is ERROR:
