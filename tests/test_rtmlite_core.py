@@ -521,8 +521,8 @@ def test_the_tick_path_allocates_nothing(make):
     (member,) = ec._members
 
     def ticks(n):
-        for k in range(n):
-            member.pre(k)
+        for _ in range(n):
+            member.pre()
             member.do()
             member.post()
     ticks(100)
