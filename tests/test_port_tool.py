@@ -1,6 +1,7 @@
 """rh-port against real components: the demo system on rtmlite, a component with ports of
 several types (tests/components/Typed.py) on rtmlite and, opt-in, on OpenRTM-aist-Python.
 Connectors are counted with the real ``rtcat -l`` before and after each command."""
+import contextlib
 import csv
 import io
 import json
@@ -173,53 +174,88 @@ def test_periodic_subscription_and_the_endpoint_option(orb, whole):
     assert "127.0.0.2" not in published_hosts(orb, whole, "Th")      # released
 
 
-def wait_for_full_rate(orb, system, port, rate=900.0):
-    """Until the system writes ``port`` at about its 1 kHz again (a busy machine slows
-    three 1 kHz processes for a while): the precondition of counting what a log got."""
+LOGGED = ("JointGripVel", "Th")
+
+
+@contextlib.contextmanager
+def reference_taps(orb, system):
+    """{label: Samples of tm texts}: flush taps in this process on the logged ports, so
+    every sample the ports write reaches them in order. Their call timeout is long: a
+    slow test process holds the wrapper's cycle rather than losing its tap (a flush
+    writer drops a peer that keeps it waiting longer than that)."""
     wrapper = Naming(orb, system.naming).find_component(WRAPPER)[1]
-    samples = Samples(pick=lambda sample: None)
-    with Tap(orb, find_port(wrapper, port), samples, name="test_rate"):
-        samples.wait_rows(lambda rows: len(rows) > rate and
-                          rows[-1][0] - rows[-int(rate)][0] < 1.0, timeout=60,
-                          what="%s at %g Hz" % (port, rate))
+    recorded = {}
+    with contextlib.ExitStack() as taps:
+        for port in LOGGED:
+            samples = Samples(pick=lambda sample: datatypes.stamp_text(sample.tm))
+            taps.enter_context(Tap(orb, find_port(wrapper, port), samples, name="test_reference",
+                                   subscription="flush",
+                                   extra={"dataport.corba_cdr.call_timeout": "60"}))
+            recorded["%s.%s" % (WRAPPER, port)] = samples
+        yield recorded
 
 
-def log_2_s(orb, system, out):
+def log_2_s(system, out, *options):
     """``rh-port log`` of JointGripVel and Th for 2 s, checked row by row; {port: rows}."""
-    wait_for_full_rate(orb, system, "Th")
-    result = rh_port("--naming", system.naming, "log", WRAPPER + ":JointGripVel",
-                     WRAPPER + ":Th", "--duration", "2", "--out", out)
+    result = rh_port("--naming", system.naming, "log", *[WRAPPER + ":" + p for p in LOGGED],
+                     "--duration", "2", "--out", out, *options)
     assert result.returncode == EXIT["ok"], result.stderr
     assert "rows of RH_HandCtrlWrapper0.Th" in result.stdout
     rows = read_csv(out)
     assert rows[0] == ["arrival_s", "port", "tm", "values"]
+    arrivals = [float(r[0]) for r in rows[1:]]
+    assert arrivals == sorted(arrivals) and 0.0 <= arrivals[0] and arrivals[-1] <= 2.5
     by_port = {}
     for row in rows[1:]:
         by_port.setdefault(row[1], []).append(row)
-    assert sorted(by_port) == ["RH_HandCtrlWrapper0.JointGripVel", "RH_HandCtrlWrapper0.Th"]
+    assert sorted(by_port) == ["%s.%s" % (WRAPPER, p) for p in LOGGED]
     for port, mine in by_port.items():
-        arrivals = [float(r[0]) for r in mine]
-        assert arrivals == sorted(arrivals) and 0.0 <= arrivals[0] and arrivals[-1] <= 2.5
         assert {len(r) - 3 for r in mine} == {7 if port.endswith("JointGripVel") else 6}
         assert all(re.match(r"\d+\.\d{9}$", r[2]) for r in mine)
-    for port in ("JointGripVel", "Th"):
-        assert connections("%s:%s" % (system.path_of(WRAPPER), port)) == 1   # the system's own
+    for port in LOGGED:
+        assert connections("%s:%s" % (system.path_of(WRAPPER), port)) == 2   # system's, ours
     return by_port
 
 
+def against_reference(by_port, reference, complete):
+    """Each port's logged tms against what it sent (the reference): only samples it sent,
+    in its order, none twice, over ~2 s; with ``complete`` every sample between the first
+    and the last logged one. {label: (rows logged, samples sent in that window)}."""
+    seen = {}
+    for label, rows in by_port.items():
+        logged = [row[2] for row in rows]
+        sent = reference[label].values()
+        order = {tm: number for number, tm in enumerate(sent)}
+        assert len(order) == len(sent), "%s stamped two writes alike" % label
+        unknown = [tm for tm in logged if tm not in order]
+        assert not unknown, "%s: logged samples it never sent: %s" % (label, unknown[:5])
+        places = [order[tm] for tm in logged]
+        assert all(a < b for a, b in zip(places, places[1:])), "%s out of order" % label
+        window = sent[places[0]:places[-1] + 1]
+        if complete:
+            missing = sorted(set(window) - set(logged))
+            assert not missing, "%s: %d of %d samples sent are not in the log, e.g. %s" % (
+                label, len(missing), len(window), missing[:5])
+        assert float(logged[-1]) - float(logged[0]) >= 1.9, (label, logged[0], logged[-1])
+        seen[label] = (len(logged), len(window))
+    return seen
+
+
 def test_log_of_jointgripvel_and_th_for_2_s_and_its_plot(orb, whole, tmp_path):
-    """At 1 kHz both ports give >= 1800 rows in 2 s. The system's own rate dips now and
-    then on a busy machine (three 1 kHz processes descheduled; rh-port gets the same
-    counts with a flush subscription, which loses nothing on its side), so a log that
-    falls short while the system slowed is taken again, at most three times."""
-    out = tmp_path / "run.csv"
-    for _ in range(3):
-        counts = {port: len(rows) for port, rows in log_2_s(orb, whole, out).items()}
-        if min(counts.values()) >= 1800:
-            break
-    assert min(counts.values()) >= 1800, counts
+    """With ``--subscription flush`` the component puts every sample to the log before
+    its next one, so the log holds each sample the ports wrote in its window: the 1800
+    rows per port of 2 s at 1 kHz whenever the system kept its rate. The default ``new``
+    sends only the newest sample when the log's side is slow (it may skip, never repeat
+    or reorder), so that log is checked for that and its ~2 s span."""
+    flush, default = tmp_path / "flush.csv", tmp_path / "run.csv"
+    with reference_taps(orb, whole) as reference:
+        seen_flush = against_reference(log_2_s(whole, flush, "--subscription", "flush"),
+                                       reference, complete=True)
+        seen_new = against_reference(log_2_s(whole, default), reference, complete=False)
+    print("rows logged / samples sent in the log's window: flush %s, new %s" % (
+        seen_flush, seen_new))
     png = tmp_path / "run.png"
-    result = rh_port("plot", out)
+    result = rh_port("plot", default)
     assert result.returncode == EXIT["ok"] and "2 ports" in result.stdout, result.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10000
 
