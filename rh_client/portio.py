@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import collections
 import queue
+import threading
 import time
 
 from omniORB import CORBA
@@ -96,6 +97,7 @@ class Reader:
             if labels.count(ref.label) > 1:
                 raise PortUsageError("%s is given more than once" % ref.label)
         self._queue = queue.SimpleQueue()
+        self._arrival_order = threading.Lock()
         self._taps = {}
         try:
             for ref in refs:
@@ -111,8 +113,14 @@ class Reader:
         self.types = {ref.label: ref.data_type for ref in refs}
 
     def _receiver(self, label):
-        put = self._queue.put
-        return lambda value: put(Sample(time.monotonic(), label, value))
+        """The tap callback of one port. Taps call on ORB threads of their own: stamping
+        and queueing under one lock keeps the queue in arrival order across ports."""
+        put, lock = self._queue.put, self._arrival_order
+
+        def receive(value):
+            with lock:
+                put(Sample(time.monotonic(), label, value))
+        return receive
 
     def samples(self, count=None, duration=None, silence=None):
         """Samples as they arrive, until ``count`` of them or ``duration`` s; a port

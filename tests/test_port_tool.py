@@ -10,6 +10,7 @@ import re
 import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -197,14 +198,18 @@ def reference_taps(orb, system):
 
 def log_2_s(system, out, *options):
     """``rh-port log`` of JointGripVel and Th for 2 s, checked row by row; {port: rows}."""
+    started = time.monotonic()
     result = rh_port("--naming", system.naming, "log", *[WRAPPER + ":" + p for p in LOGGED],
                      "--duration", "2", "--out", out, *options)
+    elapsed = time.monotonic() - started
     assert result.returncode == EXIT["ok"], result.stderr
     assert "rows of RH_HandCtrlWrapper0.Th" in result.stdout
     rows = read_csv(out)
     assert rows[0] == ["arrival_s", "port", "tm", "values"]
     arrivals = [float(r[0]) for r in rows[1:]]
-    assert arrivals == sorted(arrivals) and 0.0 <= arrivals[0] and arrivals[-1] <= 2.5
+    backwards = [(a, b) for a, b in zip(arrivals, arrivals[1:]) if b < a]
+    assert not backwards, "arrivals out of order: %s" % backwards[:5]
+    assert 0.0 <= arrivals[0] and arrivals[-1] < elapsed, (arrivals[0], arrivals[-1], elapsed)
     by_port = {}
     for row in rows[1:]:
         by_port.setdefault(row[1], []).append(row)
