@@ -206,7 +206,7 @@ def log_2_s(system, out, *options):
     rows = read_csv(out)
     assert rows[0] == ["arrival_s", "port", "tm", "values"]
     arrivals = [float(r[0]) for r in rows[1:]]
-    backwards = [(a, b) for a, b in zip(arrivals, arrivals[1:]) if b < a]
+    backwards = [(a, b) for a, b in zip(arrivals, arrivals[1:], strict=False) if b < a]
     assert not backwards, "arrivals out of order: %s" % backwards[:5]
     assert 0.0 <= arrivals[0] and arrivals[-1] < elapsed, (arrivals[0], arrivals[-1], elapsed)
     by_port = {}
@@ -235,7 +235,7 @@ def against_reference(by_port, reference, complete):
         unknown = [tm for tm in logged if tm not in order]
         assert not unknown, "%s: logged samples it never sent: %s" % (label, unknown[:5])
         places = [order[tm] for tm in logged]
-        assert all(a < b for a, b in zip(places, places[1:])), "%s out of order" % label
+        assert all(a < b for a, b in zip(places, places[1:], strict=False)), "%s out of order" % label
         window = sent[places[0]:places[-1] + 1]
         seen[label] = (len(logged), len(window))
         if not complete:
