@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import ipaddress
 import os
-import signal
 import socket
 import sys
 import threading
@@ -15,7 +14,6 @@ import omniORB
 from omniORB import CORBA
 
 LOOPBACK = "127.0.0.1"
-INTERRUPTS = {signal.SIGINT, signal.SIGTERM}
 ORB_ARGS = ["-ORBclientCallTimeOutPeriod", "5000"]
 
 _orb_lock = threading.Lock()
@@ -59,16 +57,8 @@ def get_orb(extra_args=(), endpoint=LOOPBACK):
     with _orb_lock:
         if _orb is None or omniORB.orb is not _orb:
             args = ["-ORBendPoint", "giop:tcp:%s:" % endpoint] + ORB_ARGS + list(extra_args)
-            # omniORB's threads, made here or by the threads made here, inherit this mask:
-            # Ctrl-C and SIGTERM then always reach the main thread, whose blocking call
-            # they interrupt. Delivered to an ORB thread instead, they only set Python's
-            # flag, and a main thread waiting on a lock or a pipe would not see it.
-            mask = signal.pthread_sigmask(signal.SIG_BLOCK, INTERRUPTS)
-            try:
-                _orb = CORBA.ORB_init(["rh_client"] + args, CORBA.ORB_ID)
-                _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
-            finally:
-                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+            _orb = CORBA.ORB_init(["rh_client"] + args, CORBA.ORB_ID)
+            _orb.resolve_initial_references("RootPOA")._get_the_POAManager().activate()
         return _orb
 
 
