@@ -9,6 +9,7 @@ the fixtures.
 import os
 import pathlib
 import shutil
+import signal
 import tempfile
 
 import pytest
@@ -19,6 +20,15 @@ PURE_TIER = pathlib.Path(__file__).resolve().parent / "pure"
 
 
 @pytest.hookimpl(tryfirst=True)   # before ``-m`` selects by marker
+def pytest_configure(config):
+    """Started as a background job of a script (``cmd &``, nohup), the suite inherits SIGINT
+    ignored, and so would every process it starts: rh-demo and rh-port would then ignore
+    the Ctrl-C that the tests send them. A handled signal is reset to the default at exec,
+    so handling it here gives the children OpenRTM's and Python's usual Ctrl-C."""
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def pytest_collection_modifyitems(items):
     """Tests under tests/pure/ are the ``pure`` tier, every other one ``integration``."""
     for item in items:
