@@ -79,7 +79,9 @@ def test_bad_samples_are_dropped_counted_and_never_reach_the_output(wrapper):
     assert comp.state() == RTC.ACTIVE_STATE
     _assert_output_safe(comp)
     for port in sent:   # one warning per port: the rest are held back for 5 s
-        assert comp.count(r"WARNING: RH_HandCtrlWrapper: %s: dropped a sample" % port) == 1
+        warning = r"WARNING: RH_HandCtrlWrapper: %s: dropped a sample" % port
+        comp.wait_for(warning)          # the component's output is read as it comes
+        assert comp.count(warning) == 1
         assert re.search(r"%s: dropped a sample: .*; 1 dropped since start" % port,
                          comp.since_mark())
     assert "Traceback" not in comp.output()
