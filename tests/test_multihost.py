@@ -260,7 +260,7 @@ def test_hosts_reach_each_other_and_nothing_else(lab):
     assert reply.stdout.strip() == "refused", reply     # a host answered (nothing on port 9)
     routes = lab["c"].run(["ip", "route"]).stdout
     assert routes.split() [:1] == ["198.18.0.0/24"] and "default" not in routes, routes
-    outside = lab["c"].run([sys.executable, "-c", script, "192.0.2.1"]).stdout
+    outside = lab["c"].run([sys.executable, "-c", script, "198.19.0.1"]).stdout
     assert outside.startswith("unreachable"), outside
     assert set(lab.remaining()) >= {h.namespace for h in lab.hosts.values()}
 
@@ -269,7 +269,7 @@ def test_the_default_endpoint_is_the_address_on_the_route_to_the_naming_service(
     script = ("import sys; from rh_client.orb import endpoint_for\n"
               "print(' '.join(endpoint_for(a) for a in sys.argv[1:]))")
     result = lab["c"].run([sys.executable, "-c", script, NAMING, "127.0.0.1:2809",
-                           "localhost:2809", "192.0.2.1:2809"], env=rtsupport.child_env())
+                           "localhost:2809", "198.19.0.1:2809"], env=rtsupport.child_env())
     # remote; loopback; loopback by name; no route at all (the naming service is
     # unreachable then anyway): loopback
     assert result.stdout.split() == ["198.18.0.3", "127.0.0.1", "127.0.0.1", "127.0.0.1"], result
