@@ -50,7 +50,7 @@ from rh_client.errors import (
     describe,
     is_not_active,
 )
-from rh_client.naming import DEFAULT_NAMING, Naming, split_rtshell_path
+from rh_client.naming import Naming, add_network_options, split_rtshell_path
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 from rh_client.ports import connect_service, find_port, nv_dict
 from rh_hardware import (
@@ -354,12 +354,7 @@ def build_parser():
         "ended without reaching its target, 4 --wait timed out, 5 component not active, "
         "6 not found, 7 communication failure, 8 watch received no samples, 9 close "
         "--expect: held width not within WIDTH +/- E.")
-    parser.add_argument("--naming", "-n", default=DEFAULT_NAMING, metavar="HOST:PORT",
-                        help="naming service (default %(default)s)")
-    parser.add_argument("--endpoint", metavar="ADDR",
-                        help="address this command listens on and publishes (default: "
-                             "127.0.0.1 for a local naming service, else the local address "
-                             "of the route to it)")
+    add_network_options(parser, "naming service")
     parser.add_argument("--component", "-c", default=DEFAULT_COMPONENT, metavar="NAME",
                         help="instance name or naming path (default %(default)s)")
     parser.add_argument("--port", default=SERVICE_PORT, help="service port (default %(default)s)")

@@ -23,7 +23,7 @@ import time
 
 from rh_client import codes, plot, system as rhsystem
 from rh_client.errors import RTCError
-from rh_client.naming import DEFAULT_NAMING, Naming
+from rh_client.naming import Naming, add_network_options
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 from rh_client.ports import Samples, Tap, find_port
 from rh_client.processes import executable
@@ -237,13 +237,11 @@ def _main(argv):
     parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default=os.path.join("out", "demo"),
                         help="directory for run.csv, run.png and the logs (default %(default)s)")
-    parser.add_argument("--naming", default=DEFAULT_NAMING, metavar="HOST:PORT",
-                        help="naming service to use; one is started on a free loopback "
-                             "port if none answers there (default %(default)s)")
-    parser.add_argument("--endpoint", metavar="ADDR",
-                        help="address the components and the recorder listen on and publish "
-                             "(default: 127.0.0.1 for a local naming service, else the local "
-                             "address of the route to it)")
+    add_network_options(parser, "naming service to use; one is started on a free loopback "
+                        "port if none answers there", short=False,
+                        endpoint_help="address the components and the recorder listen on and "
+                        "publish (default: 127.0.0.1 for a local naming service, else the "
+                        "local address of the route to it)")
     parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
                         help="width of the simulated object [m] (default %(default)s)")
     args = parser.parse_args(argv)

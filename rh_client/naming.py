@@ -16,6 +16,20 @@ from rh_client.orb import get_orb
 DEFAULT_NAMING = "127.0.0.1:2809"
 
 
+ENDPOINT_HELP = ("address this process's ORB listens on and publishes, where components "
+                 "call it back (default: 127.0.0.1 for a local naming service, else the "
+                 "local address of the route to it)")
+
+
+def add_network_options(parser, naming_help, short=True, endpoint_help=ENDPOINT_HELP):
+    """The tools' shared ``--naming`` and ``--endpoint`` options (rh-gripper, rh-port,
+    rh-demo); ``naming_help`` says what the tool does with the naming service."""
+    names = ("--naming", "-n") if short else ("--naming",)
+    parser.add_argument(*names, default=DEFAULT_NAMING, metavar="HOST:PORT",
+                        help=naming_help + " (default %(default)s)")
+    parser.add_argument("--endpoint", metavar="ADDR", help=endpoint_help)
+
+
 def _to_name(path):
     name = []
     for part in path.strip("/").split("/"):

@@ -32,7 +32,7 @@ from rtctree.rtc import OpenRTM
 
 from rh_client import datatypes, interrupts, plot, portio, portlog
 from rh_client.errors import NotFoundError, RTCError, describe
-from rh_client.naming import DEFAULT_NAMING, split_rtshell_path
+from rh_client.naming import add_network_options, split_rtshell_path
 from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
 
 EXIT = {"ok": 0, "refused": 1, "usage": 2, "silent": 3, "unknown_type": 4, "not_found": 6,
@@ -267,13 +267,7 @@ def build_parser():
         "/HOST:PORT/ctx/NAME.rtc:PORT). Exit status: 0 done, 1 a sample refused, 2 usage "
         "or values that do not fit the port's type, 3 a port sent nothing for --silence s, "
         "4 unknown data type, 6 not found, 7 communication failure.")
-    parser.add_argument("--naming", "-n", default=DEFAULT_NAMING, metavar="HOST:PORT",
-                        help="naming service when PORT names none (default %(default)s)")
-    parser.add_argument("--endpoint", metavar="ADDR",
-                        help="address this process's ORB listens on and publishes (the "
-                        "components push samples to it); default 127.0.0.1 when the naming "
-                        "service is on this host, else this host's address on the route to "
-                        "it")
+    add_network_options(parser, "naming service when PORT names none")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def reading(cmd):
