@@ -51,7 +51,7 @@ from rh_parameters import (
     refusal,
     spec_list,
 )
-from rtmlite.runtime import RTC, OpenRTM_aist
+from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 log = logging.getLogger("RH_HandCtrlWrapper")
 
@@ -388,14 +388,7 @@ def MyModuleInit(manager):
 
 def main(argv=None):
     """Standalone: ``python RH_HandCtrlWrapper.py -f rtc.conf`` (OpenRTM's options)."""
-    manager = OpenRTM_aist.Manager.init(list(sys.argv if argv is None else argv))
-    if not logging.getLogger().handlers:   # OpenRTM-aist-Python leaves Python logging alone
-        logging.basicConfig(level=logging.INFO,
-                            format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    manager.setModuleInitProc(MyModuleInit)
-    manager.activateManager()
-    manager.runManager()
-    return 0
+    return run_standalone(MyModuleInit, argv)
 
 
 if __name__ == "__main__":

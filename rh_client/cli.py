@@ -51,7 +51,7 @@ from rh_client.errors import (
     is_not_active,
 )
 from rh_client.naming import Naming, add_network_options, split_rtshell_path
-from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
+from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
 from rh_client.ports import connect_service, find_port, nv_dict
 from rh_hardware import (
     MCI_INSTANCE,
@@ -386,15 +386,8 @@ def build_parser():
 
 
 def main(argv=None, orb=None, out=None):
-    """The command; returns the exit status. ``orb`` and ``out`` may be injected.
-
-    Run as the command (``argv`` None) the process ends in :func:`rh_client.orb.exit_process` once
-    everything is released, so that omniORB cannot abort it during finalization.
-    """
-    status = run(argv, orb, out)
-    if argv is None:
-        exit_process(status)
-    return status
+    """The command; returns the exit status. ``orb`` and ``out`` may be injected."""
+    return command_main(run, argv, orb, out)
 
 
 def run(argv=None, orb=None, out=None):

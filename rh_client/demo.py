@@ -24,7 +24,7 @@ import time
 from rh_client import codes, plot, system as rhsystem
 from rh_client.errors import RTCError
 from rh_client.naming import Naming, add_network_options
-from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
+from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
 from rh_client.ports import Samples, Tap, find_port
 from rh_client.processes import executable
 
@@ -226,11 +226,8 @@ def run(args):
 
 
 def main(argv=None):
-    """The command; run as such (``argv`` None) it ends in rtc.exit_process (see there)."""
-    status = _main(argv)
-    if argv is None:
-        exit_process(status)
-    return status
+    """The command; returns the exit status."""
+    return command_main(_main, argv)
 
 
 def _main(argv):

@@ -91,6 +91,15 @@ def deactivate(orb, servant):
         pass
 
 
+def command_main(run, argv=None, *args):
+    """A command's ``main``: ``run(argv, *args)``'s exit status; run as the command itself
+    (``argv`` None) the process then ends in :func:`exit_process`."""
+    status = run(argv, *args)
+    if argv is None:
+        exit_process(status)
+    return status
+
+
 def exit_process(status):
     """End a command: flush stdio and leave without interpreter finalization.
 

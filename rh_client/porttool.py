@@ -33,7 +33,7 @@ from rtctree.rtc import OpenRTM
 from rh_client import datatypes, interrupts, plot, portio, portlog
 from rh_client.errors import NotFoundError, RTCError, describe
 from rh_client.naming import add_network_options, split_rtshell_path
-from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
+from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
 
 EXIT = {"ok": 0, "refused": 1, "usage": 2, "silent": 3, "unknown_type": 4, "not_found": 6,
         "communication": 7}
@@ -321,15 +321,8 @@ def build_parser():
 
 
 def main(argv=None, orb=None, out=None):
-    """The command; returns the exit status. ``orb`` and ``out`` may be injected.
-
-    Run as the command (``argv`` None) the process ends in :func:`orb.exit_process` once
-    everything is released, so that omniORB cannot abort it during finalization.
-    """
-    status = run(argv, orb, out)
-    if argv is None:
-        exit_process(status)
-    return status
+    """The command; returns the exit status. ``orb`` and ``out`` may be injected."""
+    return command_main(run, argv, orb, out)
 
 
 def run(argv=None, orb=None, out=None):

@@ -32,7 +32,7 @@ from rtctree.rtc import RTC, SDOPackage
 from rh_client import processes
 from rh_client.errors import RTCError, describe
 from rh_client.naming import DEFAULT_NAMING, Naming
-from rh_client.orb import endpoint_for, exit_process, get_orb, shutdown_orb
+from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
 
 log = logging.getLogger("rh-supervise")
 
@@ -228,12 +228,8 @@ def build_parser():
 
 
 def main(argv=None):
-    """The command; run as such (``argv`` None) it ends in rh_client.orb.exit_process (see
-    there)."""
-    status = run(argv)
-    if argv is None:
-        exit_process(status)
-    return status
+    """The command; returns the exit status."""
+    return command_main(run, argv)
 
 
 def run(argv=None):

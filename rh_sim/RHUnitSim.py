@@ -31,9 +31,9 @@ import time
 
 import rh_hardware as rh
 import rh_unit
-from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
+from rh_sim import bind_parameters, component_spec, per_joint
 from rtmlite.ratelimit import RateLimitedLog
-from rtmlite.runtime import RTC, OpenRTM_aist
+from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 log = logging.getLogger("RHUnitSim")
 
@@ -205,7 +205,7 @@ def MyModuleInit(manager):
 
 def main(argv=None):
     """``python -m rh_sim.RHUnitSim -f rtc.conf``."""
-    return run_standalone(OpenRTM_aist, MyModuleInit, argv)
+    return run_standalone(MyModuleInit, argv)
 
 
 if __name__ == "__main__":

@@ -20,8 +20,8 @@ import sys
 import time
 
 import rh_hardware as rh
-from rh_sim import bind_parameters, component_spec, per_joint, run_standalone
-from rtmlite.runtime import RTC, OpenRTM_aist
+from rh_sim import bind_parameters, component_spec, per_joint
+from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 log = logging.getLogger("RMRCStandIn")
 
@@ -141,7 +141,7 @@ def MyModuleInit(manager):
 
 def main(argv=None):
     """``python -m rh_sim.RMRCStandIn -f rtc.conf``."""
-    return run_standalone(OpenRTM_aist, MyModuleInit, argv)
+    return run_standalone(MyModuleInit, argv)
 
 
 if __name__ == "__main__":

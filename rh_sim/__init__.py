@@ -10,9 +10,6 @@ Both are ordinary OpenRTM components (``<Name>Init(manager)`` for rtcd, ``main()
 ``python -m rh_sim.<Name> -f rtc.conf``). They import nothing of the wrapper component.
 """
 
-import logging
-import sys
-
 PROFILE_KEYS = ("version", "1.0.0", "vendor", "rh-handctrlwrapper", "category", "Simulator",
                 "activity_type", "PERIODIC", "kind", "DataFlowComponent", "max_instance", "1",
                 "language", "Python", "lang_type", "SCRIPT")
@@ -49,18 +46,3 @@ def per_joint(text, jointnum, name):
         raise ValueError("%s=%r: want one value or %d, got %d" % (name, text, jointnum,
                                                                  len(values)))
     return values
-
-
-def run_standalone(openrtm, module_init, argv=None):
-    """The usual OpenRTM ``main()``: init the manager from argv, create via module_init, serve.
-
-    ``openrtm`` is the runtime module the component was built on (``OpenRTM_aist``).
-    """
-    manager = openrtm.Manager.init(list(sys.argv if argv is None else argv))
-    if not logging.getLogger().handlers:   # OpenRTM-aist-Python leaves Python logging alone
-        logging.basicConfig(level=logging.INFO,
-                            format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    manager.setModuleInitProc(module_init)
-    manager.activateManager()
-    manager.runManager()
-    return 0

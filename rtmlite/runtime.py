@@ -7,7 +7,9 @@ when it is installed. An installed but broken OpenRTM raises instead of falling 
 """
 import importlib
 import importlib.util
+import logging
 import os
+import sys
 
 ENV_VAR = "RH_RTM_RUNTIME"
 CHOICES = ("embedded", "openrtm")
@@ -37,3 +39,16 @@ def select(choice=None):
 
 OpenRTM_aist, RTC = select()
 NAME = "embedded" if OpenRTM_aist.__name__ == "rtmlite" else "openrtm"
+
+
+def run_standalone(module_init, argv=None):
+    """The usual OpenRTM ``main()`` on the selected runtime: init the manager from argv,
+    create the components through ``module_init``, serve until the manager ends."""
+    manager = OpenRTM_aist.Manager.init(list(sys.argv if argv is None else argv))
+    if not logging.getLogger().handlers:   # OpenRTM-aist-Python leaves Python logging alone
+        logging.basicConfig(level=logging.INFO,
+                            format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    manager.setModuleInitProc(module_init)
+    manager.activateManager()
+    manager.runManager()
+    return 0

@@ -60,6 +60,28 @@ def closing_speed(orb, system, gripper, seconds=0.6):
     return (rows[0][2][N] - rows[-1][2][N]) / (stamp(rows[-1]) - stamp(rows[0]))
 
 
+def grip_vel_speeds(orb, system, refuse):
+    """Closing speeds at the default grip_vel, after ``rtconf set grip_vel 0.02``, and after
+    ``refuse(path)`` has tried bad values (how a refusal shows differs between the runtimes):
+    (before, after, still). Ends with the gripper stopped, not open."""
+    path = system.path_of(WRAPPER)
+    gripper = service(orb, system)
+    try:
+        before = closing_speed(orb, system, gripper)
+        assert gripper.call("gripper_open") == codes.Result.OK
+        wait_standby(gripper)
+        rtsupport.rtshell("rtconf", path, "set", "grip_vel", "0.02")
+        assert "0.02" in rtsupport.rtshell("rtconf", path, "get", "grip_vel").stdout
+        after = closing_speed(orb, system, gripper)
+        assert gripper.call("gripper_open") == codes.Result.OK
+        wait_standby(gripper)
+        refuse(path)
+        still = closing_speed(orb, system, gripper)
+    finally:
+        gripper.close()
+    return before, after, still
+
+
 def stamp(value):
     """A Samples value's timestamp (the sender's clock) in seconds."""
     return value[0] + value[1] / 1e9

@@ -23,8 +23,8 @@ from system_probes import (
     UNIT,
     WRAPPER,
     N,
-    closing_speed,
     component,
+    grip_vel_speeds,
     service,
     tap,
     wait_standby,
@@ -156,22 +156,11 @@ def test_stop_interrupts_and_nothing_moves_after(orb, running):
 
 @pytest.mark.parametrize("running", [{"object_width": 0.0}], indirect=True)
 def test_rtconf_grip_vel_changes_the_closing_speed(orb, running):
-    path = running.path_of(WRAPPER)
-    gripper = service(orb, running)
-    try:
-        before = closing_speed(orb, running, gripper)
-        assert gripper.call("gripper_open") == codes.Result.OK
-        wait_standby(gripper)
-        rtsupport.rtshell("rtconf", path, "set", "grip_vel", "0.02")
-        assert "0.02" in rtsupport.rtshell("rtconf", path, "get", "grip_vel").stdout
-        after = closing_speed(orb, running, gripper)
+    def refuse(path):
         refused = rtsupport.rtshell("rtconf", path, "set", "grip_vel", "fast", check=False)
         assert refused.returncode != 0 and "grip_vel" in refused.stdout + refused.stderr
-        assert gripper.call("gripper_open") == codes.Result.OK
-        wait_standby(gripper)
-        still = closing_speed(orb, running, gripper)
-    finally:
-        gripper.close()
+
+    before, after, still = grip_vel_speeds(orb, running, refuse)
     assert before == pytest.approx(0.01, rel=0.05)
     assert after == pytest.approx(0.02, rel=0.05)
     assert still == pytest.approx(0.02, rel=0.05)

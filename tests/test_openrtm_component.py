@@ -24,8 +24,8 @@ import pytest
 
 import rtsupport
 from openrtm_mixed import LAUNCHERS, OPENRTM_PYTHON, env_for, opt_in_marks, start_mixed, stop_mixed
-from rh_client import cli, codes
-from system_probes import WRAPPER, closing_speed, connectors, service, wait_standby
+from rh_client import cli
+from system_probes import WRAPPER, connectors, grip_vel_speeds
 
 EXIT = cli.EXIT
 TYPE_PREFIX = "RH_HandCtrlWrapper"
@@ -102,17 +102,8 @@ def test_rh_gripper_grasps_the_object_and_opens(orb, mixed):
                          indirect=True, ids=["standalone", "rtcd2"])
 def test_rtconf_grip_vel_changes_the_speed_and_a_bad_value_is_refused(orb, mixed):
     mixed.activate()
-    path = mixed.path_of(WRAPPER)
-    gripper = service(orb, mixed)
-    try:
-        before = closing_speed(orb, mixed, gripper)
-        assert gripper.call("gripper_open") == codes.Result.OK
-        wait_standby(gripper)
-        rtsupport.rtshell("rtconf", path, "set", "grip_vel", "0.02")
-        assert "0.02" in rtsupport.rtshell("rtconf", path, "get", "grip_vel").stdout
-        after = closing_speed(orb, mixed, gripper)
-        assert gripper.call("gripper_open") == codes.Result.OK
-        wait_standby(gripper)
+
+    def refuse(path):
         # OpenRTM stores any string (rtconf exits 0, and reads it back); the component
         # refuses it at its apply point, logs it, and keeps 0.02
         refused = rtsupport.rtshell("rtconf", path, "set", "grip_vel", "fast", check=False)
@@ -127,9 +118,8 @@ def test_rtconf_grip_vel_changes_the_speed_and_a_bad_value_is_refused(orb, mixed
                              "grip_vel: 1e+308 m/s is above the gripper speed limit of "
                              "0.05 m/s" in mixed.wrapper.output(),
                              what="the refusal of 1e308 in the log")
-        still = closing_speed(orb, mixed, gripper)
-    finally:
-        gripper.close()
+
+    before, after, still = grip_vel_speeds(orb, mixed, refuse)
     assert before == pytest.approx(0.01, rel=0.05)
     assert after == pytest.approx(0.02, rel=0.05)
     assert still == pytest.approx(0.02, rel=0.05)

@@ -14,12 +14,11 @@ so a test reads what ran from the process output:
   ``get_mode()`` and prints ``called get_mode -> <result>`` (a failed call is retried each tick).
 Run directly (``python Probe.py -f rtc.conf``) or preload it in an rtcd.
 """
-import sys
 
 from omniORB import CORBA
 
 from rh_idl import _GlobalIDL, _GlobalIDL__POA
-from rtmlite.runtime import RTC, OpenRTM_aist
+from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 probe_spec = ["implementation_id", "Probe",
               "type_name", "Probe",
@@ -181,10 +180,7 @@ def MyModuleInit(manager):
 
 
 def main():
-    manager = OpenRTM_aist.Manager.init(sys.argv)
-    manager.setModuleInitProc(MyModuleInit)
-    manager.activateManager()
-    manager.runManager()
+    return run_standalone(MyModuleInit)
 
 
 if __name__ == "__main__":

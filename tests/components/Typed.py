@@ -10,9 +10,8 @@ While ACTIVE, every tick:
   '...'``.
 Run directly (``python Typed.py -f rtc.conf``).
 """
-import sys
 
-from rtmlite.runtime import RTC, OpenRTM_aist
+from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 typed_spec = ["implementation_id", "Typed",
               "type_name", "Typed",
@@ -76,10 +75,7 @@ def MyModuleInit(manager):
 
 
 def main():
-    manager = OpenRTM_aist.Manager.init(sys.argv)
-    manager.setModuleInitProc(MyModuleInit)
-    manager.activateManager()
-    manager.runManager()
+    return run_standalone(MyModuleInit)
 
 
 if __name__ == "__main__":
