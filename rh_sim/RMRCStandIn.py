@@ -73,9 +73,7 @@ class RMRCStandIn(OpenRTM_aist.DataFlowComponentBase):
 
     def onActivated(self, ec_id):
         try:
-            jointnum = int(self._conf["jointnum"][0])
-            if not 1 <= jointnum <= rh.MAX_JOINTNUM:
-                raise ValueError("must be 1..%d" % rh.MAX_JOINTNUM)
+            jointnum = rh.check_jointnum(int(self._conf["jointnum"][0]))
         except ValueError as err:
             log.error("jointnum=%r refused: %s", self._conf["jointnum"][0], err)
             return RTC.RTC_ERROR

@@ -125,6 +125,7 @@ BOUNDS = [  # (parameter, value, other values, how the message says why)
 def test_each_bound_is_refused_with_its_reason(name, value, others, why):
     message = refused(name, dict(others, **{name: value}))
     assert re.search(why, message), message
+    assert message.startswith(name + ": ") and message.count(name + ":") == 1, message
 
 
 @pytest.mark.parametrize("overrides", [
