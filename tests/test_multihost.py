@@ -15,6 +15,7 @@ import contextlib
 import datetime
 import json
 import os
+import re
 import sys
 import time
 
@@ -453,7 +454,19 @@ def test_rmrc_host_killed_and_restarted_is_wired_again_not_activated(deployment)
 # ---- the deployment guide, as written ----------------------------------------------------
 
 GUIDE = os.path.join(rtsupport.REPO, "docs", "deployment.md")
-GUIDE_HOSTS = {"192.168.10.11": "a", "192.168.10.12": "b", "192.168.10.20": "c"}
+LAB_HOST_OF = {"ctrl": "a", "rmrc": "b", "desk": "c"}   # the guide's hosts -> the lab's
+
+
+def guide_addresses():
+    """(the guide's example network as ADDRESS/MASK, {its example address: the lab host})
+    from the guide's own host table, so that the test follows the guide as written."""
+    with open(GUIDE, encoding="utf-8") as f:
+        text = f.read()
+    network = re.search(r"example lab network (\d+\.\d+\.\d+\.0)/24", text).group(1)
+    hosts = {address: LAB_HOST_OF[name] for name, address in re.findall(
+        r"^\| `(\w+)`[^|]*\| (\d+\.\d+\.\d+\.\d+) \|", text, re.MULTILINE)}
+    assert sorted(hosts.values()) == sorted(LAB_HOST_OF.values()), hosts
+    return network + "/255.255.255.0", hosts
 
 
 def guide_blocks():
@@ -479,8 +492,9 @@ def guide_blocks():
 
 def in_lab(text, lab):
     """The guide's text with the lab's addresses for its example ones."""
-    text = text.replace("192.168.10.0/255.255.255.0", "198.18.0.0/255.255.255.0")
-    for example, host in GUIDE_HOSTS.items():
+    network, hosts = guide_addresses()
+    text = text.replace(network, "198.18.0.0/255.255.255.0")
+    for example, host in hosts.items():
         text = text.replace(example, lab[host].address)
     return text.replace(".venv/", sys.prefix + "/")
 
@@ -510,7 +524,7 @@ def test_the_three_host_lab_of_the_deployment_guide_runs_as_written(lab, tmp_pat
         conf.write_text(in_lab(block(blocks, "`%s`" % name), lab))
         host.start([sys.executable, "-m", "rtmlite.rtcd", "-f", str(conf)],
                    str(tmp_path / (name + ".log")), env=env, cwd=rtsupport.REPO)
-    waited = desk.run([sys.executable, PROBE, "wait", in_lab("192.168.10.11:2809", lab),
+    waited = desk.run([sys.executable, PROBE, "wait", "%s:2809" % ctrl.address,
                        desk.address, "60", WRAPPER, UNIT, RMRC], env=env, timeout=80)
     assert waited.returncode == 0, waited
     commands = in_lab(block(blocks, "The system's RTSProfile for this naming service"), lab)
