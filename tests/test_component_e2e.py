@@ -130,8 +130,9 @@ def test_close_grasps_the_object_and_open_completes(orb, running):
 
 
 def test_stop_interrupts_and_nothing_moves_after(orb, running):
-    width_tap, width = tap(orb, running, UNIT, "ThPos")
-    jgv_tap, jgv = tap(orb, running, WRAPPER, "JointGripVel")
+    # flush taps: each sample reaches the test before the component's next cycle begins
+    width_tap, width = tap(orb, running, UNIT, "ThPos", subscription="flush")
+    jgv_tap, jgv = tap(orb, running, WRAPPER, "JointGripVel", subscription="flush")
     gripper = service(orb, running)
     try:
         assert gripper.call("gripper_close") == codes.Result.OK
@@ -141,7 +142,10 @@ def test_stop_interrupts_and_nothing_moves_after(orb, running):
         assert gripper.call("get_cond") == codes.Condition.INTERRUPTED
         jgv.clear()
         jgv.wait(lambda v: len(v) >= 20, what="JointGripVel after the stop")
-        assert all(values[N] == 0.0 for _, _, values in jgv.values())
+        # the cycle in progress when the stop was answered may still send the velocity it
+        # had computed before it (its write comes after; seen under load); every later one is 0
+        velocities = [values[N] for _, _, values in jgv.values()]
+        assert all(v == 0.0 for v in velocities[1:]), velocities
         stopped_at = width.last()[2][N]
         width.clear()
         width.wait(lambda v: len(v) >= 20, what="ThPos after the stop")
@@ -208,7 +212,8 @@ def test_bad_port_data_is_dropped_counted_and_moves_nothing(orb, wrapper_alone):
     rtc = component(orb, system, WRAPPER)
     thpos = Injector(orb, find_port(rtc, "ThPos"))
     jointvel = Injector(orb, find_port(rtc, "JointVel"))
-    jgv_tap, jgv = tap(orb, system, WRAPPER, "JointGripVel")
+    # flush: every sample written before the watchdog's cycle has arrived when get_mode says so
+    jgv_tap, jgv = tap(orb, system, WRAPPER, "JointGripVel", subscription="flush")
     gripper = service(orb, system)
     try:
         bad_thpos = [[0.0] * N, [0.0] * (N + 2), [0.0] * N + [math.nan],
