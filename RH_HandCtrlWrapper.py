@@ -36,7 +36,7 @@ import time
 import gripper_logic as gl
 import rh_hardware as rh
 import rh_services as services
-from rh_data_path import STATUS_FIELDS, DataPath
+from rh_data_path import STATUS_FIELDS, WARNING_INTERVAL, DataPath
 from rh_parameters import (
     ACTIVATION_PARAMS,
     DEFAULT_RAW,
@@ -51,6 +51,7 @@ from rh_parameters import (
     refusal,
     spec_list,
 )
+from rtmlite.ratelimit import RateLimitedLog
 from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 log = logging.getLogger("RH_HandCtrlWrapper")
@@ -61,6 +62,11 @@ CATEGORY = "Manipulator"
 MAX_READS_PER_CYCLE = 64
 """Bound on samples taken from one InPort per cycle, so a flooding peer cannot stall the
 execution context; the rest wait for the next cycle."""
+
+MAX_FAILING_WRITE_CYCLES = 100
+"""Successive cycles (0.1 s at 1000 Hz) in which a port write may raise before the cycle
+counts as failed (zero velocity, ERROR): a connector released during a write is a passing
+fault of that connection; a write that keeps raising is not."""
 
 rh_handctrlwrapper_spec = spec_list([
     "implementation_id", TYPE_NAME,
@@ -118,6 +124,10 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._offered = frozenset()          # the optional interfaces, fixed at creation
         self._outputs_live = False
         self._last_time = 0.0
+        self.write_faults = 0
+        """Port writes that raised (each logged, rate-limited; see :meth:`_write`)."""
+        self._failing_write_cycles = 0
+        self._write_fault_log = RateLimitedLog(log, WARNING_INTERVAL)
 
     # lifecycle ------------------------------------------------------------------------
 
@@ -198,8 +208,9 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
                     width = path.width
                     self._d_th.tm.sec = sample.tm.sec
                     self._d_th.tm.nsec = sample.tm.nsec
+            written = True
             if width is not None:
-                self._th_out.write()
+                written = self._write(self._th_out, "Th")
             port = self._jointvel_in
             reads = 0
             while reads < MAX_READS_PER_CYCLE and port.isNew():
@@ -207,9 +218,13 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
                 path.take_jointvel(port.read().data, now)
             path.step(now, dt, width)
             OpenRTM_aist.setTimestamp(self._d_jgv)
-            self._jgv_out.write()
+            written &= self._write(self._jgv_out, "JointGripVel")
             if path.status_due(now):
-                self._write_status()
+                written &= self._write_status()
+            self._failing_write_cycles = 0 if written else self._failing_write_cycles + 1
+            if self._failing_write_cycles >= MAX_FAILING_WRITE_CYCLES:
+                raise RuntimeError("port writes failed in %d successive cycles"
+                                   % self._failing_write_cycles)
         except Exception:
             log.exception("execution cycle failed; stopping the outputs")
             self._stop_outputs("internal error")
@@ -270,21 +285,38 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._path.stop_output()
         try:
             OpenRTM_aist.setTimestamp(self._d_jgv)
-            self._jgv_out.write()
+            self._write(self._jgv_out, "JointGripVel")
             self._path.fill_status()
             self._write_status()
         except Exception:
             log.exception("could not write the stop outputs")
         log.info("%s: gripper stopped, zero velocity sent", why)
 
-    def _write_status(self) -> None:
-        """GripperStatus as the data path filled it, and GripperState beside it if offered."""
+    def _write_status(self) -> bool:
+        """GripperStatus as the data path filled it, and GripperState beside it if offered;
+        whether every write went through."""
         OpenRTM_aist.setTimestamp(self._d_status)
-        self._status_out.write()
+        written = self._write(self._status_out, "GripperStatus")
         if "gripper" in self._offered:
             self._d_state.status = services.gripper_state(RTC, self._logic.get_cond())
             OpenRTM_aist.setTimestamp(self._d_state)
-            self._state_out.write()
+            written &= self._write(self._state_out, rh.STATE_PORT)
+        return written
+
+    def _write(self, port, name: str) -> bool:
+        """``port.write()``; whether it returned. An exception out of the runtime's write is
+        a fault of one connection, not of the gripper: OpenRTM-aist-Python 2.1.0 raises
+        AttributeError when a connector is released while its write runs (see
+        docs/compatibility.md). It is counted and logged (rate-limited), and the next cycle
+        writes again; :data:`MAX_FAILING_WRITE_CYCLES` bounds how long that may go on."""
+        try:
+            port.write()
+            return True
+        except Exception as err:
+            self.write_faults += 1
+            self._write_fault_log.log(logging.WARNING, "%s: write raised %r (%d so far); the "
+                                      "next cycle writes again", name, err, self.write_faults)
+            return False
 
     def _take_init_parameters(self):
         """At creation: the init parameters' bound values (a refused one keeps its default);

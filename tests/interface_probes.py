@@ -70,11 +70,13 @@ class StateTap:
         self._orb.resolve_initial_references("RootPOA").deactivate_object(self._id)
 
 
-def changes(states):
-    """The distinct successive statuses (repeats of the periodic write dropped)."""
+def changes(before, states):
+    """The distinct successive states after ``before``, the state the command found
+    (repeats of the periodic write dropped). A sample written before the command can still
+    arrive after the tap was cleared (through the publisher's thread, late under load)."""
     out = []
     for state in states:
-        if not out or out[-1] != state:
+        if out[-1:] != [state] and (out or state != before):
             out.append(state)
     return out
 
@@ -118,16 +120,18 @@ def check_rtc_gripper(orb, system):
         gripper.ref.Close()
         states.states.wait(lambda v: RTC.GRIPPER_STATE_CLOSED in v, timeout=20.0,
                            what="GripperState CLOSED")
-        assert changes(states.states.values()) == [RTC.GRIPPER_STATE_MOVING,
-                                                   RTC.GRIPPER_STATE_CLOSED]
+        seen = states.states.values()
+        assert changes(RTC.GRIPPER_STATE_OPEN, seen) == [RTC.GRIPPER_STATE_MOVING,
+                                                         RTC.GRIPPER_STATE_CLOSED], seen
         grasp = final_status(status, codes.Reason.OBJECT_GRASPED)
         assert grasp[3] == pytest.approx(OBJECT, abs=2e-4)               # held width
         states.states.clear()
         gripper.ref.Open()
         states.states.wait(lambda v: RTC.GRIPPER_STATE_OPEN in v, timeout=20.0,
                            what="GripperState OPEN")
-        assert changes(states.states.values()) == [RTC.GRIPPER_STATE_MOVING,
-                                                   RTC.GRIPPER_STATE_OPEN]
+        seen = states.states.values()
+        assert changes(RTC.GRIPPER_STATE_CLOSED, seen) == [RTC.GRIPPER_STATE_MOVING,
+                                                           RTC.GRIPPER_STATE_OPEN], seen
         assert final_status(status, codes.Reason.COMPLETED)[2] >= MAX_WIDTH - TOLERANCE
     finally:
         for part in (status_tap_, states, gripper):

@@ -2,6 +2,7 @@
 user's tools do: taps on its ports, com_tool_ctrl through rh-gripper's Gripper, the
 connectors of a port. The same on every runtime the wrapper runs on (the system is an
 rh_client System, or anything with its ``naming`` and ``path_of``)."""
+import itertools
 import statistics
 import time
 
@@ -46,30 +47,26 @@ def wait_standby(gripper, timeout=15.0):
 
 
 def closing_speed(orb, system, gripper, seconds=0.6):
-    """The closing speed [m/s] the wrapper commands on JointGripVel over ``seconds`` of free
-    motion (the median; the fingers must be seen to move on ThPos meanwhile).
+    """The unit's closing speed [m/s] over ``seconds`` of free motion, from ThPos: the median
+    of the speeds between successive samples.
 
-    What the wrapper commands, not what the simulated unit made of it: under load the unit
-    can stop for its command_timeout when the wrapper's cycles are late, and a speed taken
-    from ThPos then comes out a few per cent low (seen with the wrapper on OpenRTM).
+    The median, not the mean over the window: under load the wrapper's cycles can be late
+    enough for the unit to stop for its command_timeout (correctly), which took a mean
+    5 % low with the wrapper on OpenRTM.
     """
     width_tap, width = tap(orb, system, UNIT, "ThPos")
-    # "new", not flush: OpenRTM-aist-Python 2.1.0 can raise in OutPort.write when a flush
-    # connector is released meanwhile (docs/compatibility.md), which ends its cycle in ERROR
-    jgv_tap, jgv = tap(orb, system, WRAPPER, "JointGripVel")
     try:
         assert gripper.call("gripper_close") == codes.Result.OK
         width.wait(lambda v: v and v[-1][2][N] < MAX_WIDTH - 0.003, what="motion")
-        start_width = width.last()[2][N]
-        jgv.clear()
-        jgv.wait(lambda v: len(v) >= 2 and stamp(v[-1]) - stamp(v[0]) >= seconds,
-                 what="%.1f s of closing" % seconds)
-        width.wait(lambda v: v and v[-1][2][N] < start_width - 0.001, what="the fingers moving")
+        width.clear()
+        width.wait(lambda v: len(v) >= 2 and stamp(v[-1]) - stamp(v[0]) >= seconds,
+                   what="%.1f s of closing" % seconds)
         assert gripper.call("gripper_stop") == codes.Result.OK
     finally:
         width_tap.close()
-        jgv_tap.close()
-    return statistics.median(-values[N] for _, _, values in jgv.values())
+    rows = width.values()
+    return statistics.median((a[2][N] - b[2][N]) / (stamp(b) - stamp(a))
+                             for a, b in itertools.pairwise(rows) if stamp(b) > stamp(a))
 
 
 def grip_vel_speeds(orb, system, refuse):

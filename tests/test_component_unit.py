@@ -222,3 +222,45 @@ def test_leaving_active_stops_the_gripper_and_writes_zeros_once(component, leave
     assert writes == [[0.0] * (N + 1)]
     assert component._logic.get_mode() == gl.ERROR
     assert component._logic.status().reason == gl.Reason.DEACTIVATED
+
+
+# ---- a port write that raises ----------------------------------------------------------------
+
+def raising_writes(component, failures):
+    """JointGripVel's write raises for the first ``failures`` calls (as OpenRTM's does when a
+    connector is released during it), then records what it sends."""
+    sent, calls = [], [0]
+
+    def write(*_):
+        calls[0] += 1
+        if calls[0] <= failures:
+            raise AttributeError("'NoneType' object has no attribute 'ports'")
+        sent.append(list(component._d_jgv.data))
+        return True
+    component._jgv_out.write = write
+    component._status_out.write = component._state_out.write = lambda *a: True
+    return sent
+
+
+def test_a_write_that_raises_once_is_counted_and_the_cycle_goes_on(component, caplog):
+    sent = raising_writes(component, failures=1)
+    assert component.onActivated(0) == w.RTC.RTC_OK
+    with caplog.at_level(logging.WARNING, "RH_HandCtrlWrapper"):
+        assert component.onExecute(0) == w.RTC.RTC_OK
+        assert component.onExecute(0) == w.RTC.RTC_OK
+    assert component.write_faults == 1 and len(sent) == 1
+    warnings = [r.getMessage() for r in caplog.records if "write raised" in r.getMessage()]
+    assert len(warnings) == 1 and warnings[0].startswith("JointGripVel: write raised "
+                                                         "AttributeError"), warnings
+    assert component._outputs_live
+
+
+def test_writes_that_keep_raising_end_in_the_error_path(component):
+    sent = raising_writes(component, failures=10 ** 9)
+    assert component.onActivated(0) == w.RTC.RTC_OK
+    results = [component.onExecute(0) for _ in range(w.MAX_FAILING_WRITE_CYCLES)]
+    assert results[:-1] == [w.RTC.RTC_OK] * (w.MAX_FAILING_WRITE_CYCLES - 1)
+    assert results[-1] == w.RTC.RTC_ERROR
+    assert not component._outputs_live and component._logic.get_mode() == gl.ERROR
+    assert sent == []          # nothing went out, and the stop's own zero write was tried
+    assert component.write_faults == w.MAX_FAILING_WRITE_CYCLES + 1
