@@ -30,10 +30,10 @@ __all__ = [
     "GRIP_FORCE_N", "GRIPPER_FINGER_HEIGHT_M", "GRIPPER_FINGER_LENGTH_M",
     "GRIPPER_FINGER_THICKNESS_M", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
-    "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
+    "PLAUSIBLE_JOINT_SPEED_RAD_S", "PER_METRE", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
     "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MCI_INSTANCE", "MCI_PORT", "MCI_TYPE",
     "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_TYPE",
-    "STATE_PORT",
+    "STATE_PORT", "STATUS_PORT",
     "check_finite", "check_jointnum", "check_length",
     "check_magnitude", "check_width", "join_joint_grip_vel", "join_thpos", "joints_for",
     "split_joint_grip_vel", "split_thpos",
@@ -146,7 +146,7 @@ class LengthUnit(enum.Enum):
     @property
     def per_metre(self) -> float:
         """How many of this unit make one metre."""
-        return _PER_METRE[self.value]
+        return PER_METRE[self.value]
 
     def to_metres(self, value: float) -> float:
         return value / self.per_metre
@@ -155,7 +155,8 @@ class LengthUnit(enum.Enum):
         return value * self.per_metre
 
 
-_PER_METRE = {"m": 1.0, "mm": 1000.0}
+PER_METRE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
+"""How many of each length unit make a metre: length_unit's two and what people type."""
 
 
 # --- the service ports ----------------------------------------------------------------
@@ -177,6 +178,8 @@ MCI_PORT = "ManipulatorCommonInterface_Middle"
 """The JARA MCI Middle provider's port (beyond the spec)."""
 MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
 MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
+STATUS_PORT = "GripperStatus"
+"""The OutPort of GripperStatus samples: mode, condition, width, held width, reason."""
 
 
 # --- port layouts (pure) --------------------------------------------------------------

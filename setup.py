@@ -72,7 +72,7 @@ setup(
     python_requires=">=3.10",
     py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
                 "rh_parameters", "rh_services", "rh_unit"],
-    packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE] + [
+    packages=["rtmlite", "rh_sim", "rh_client", "rh_tools", "rh_lab", STUB_PACKAGE] + [
         "%s.%s%s" % (STUB_PACKAGE, module, poa) for module in STUB_MODULES
         for poa in ("", "__POA")],
     package_data={"rtmlite": ["README.md"]},
@@ -89,10 +89,10 @@ setup(
     entry_points={
         "console_scripts": [
             "rtmlite-rtcd = rtmlite.rtcd:run",
-            "rh-gripper = rh_client.cli:main",
-            "rh-supervise = rh_client.supervise:main",
-            "rh-demo = rh_client.demo:main",
-            "rh-port = rh_client.porttool:main",
+            "rh-gripper = rh_tools.rh_gripper:main",
+            "rh-supervise = rh_tools.rh_supervise:main",
+            "rh-demo = rh_tools.rh_demo:main",
+            "rh-port = rh_tools.rh_port:main",
         ],
     },
 )

@@ -24,8 +24,8 @@ import numpy as np
 from bench import procs, profile, stats
 from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
-from rh_client import netns
-from rh_client.processes import NamingService, Process, omninames_binary, port_open, wait_until
+from rh_lab import netns
+from rh_lab.processes import NamingService, Process, omninames_binary, port_open, wait_until
 
 COMPONENT_FILE = os.path.join(REPO, "RH_HandCtrlWrapper.py")
 COMPONENT_CLASS = "RH_HandCtrlWrapper"

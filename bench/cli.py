@@ -19,7 +19,7 @@ import numpy as np
 
 from bench import cases, machine, procs, report
 from bench.procs import REPO
-from rh_client.processes import Processes
+from rh_lab.processes import Processes
 
 CASES = ("bare", "floor", "main", "cost", "throughput")
 RUNTIMES = ("embedded", "openrtm")
@@ -58,7 +58,7 @@ def parse_args(argv):
                         "cycle's sample is sent, synchronously in onExecute)")
     p.add_argument("--netns", action="store_true",
                    help="the peer and the component (with omniNames) on two network "
-                        "namespaces joined by veth, as two hosts (rh_client.netns; needs "
+                        "namespaces joined by veth, as two hosts (rh_lab.netns; needs "
                         "root); TCP endpoints only")
     p.add_argument("--no-peer", action="store_true",
                    help="diagnostic: no peer, no port connected (the EC and the component alone)")

@@ -1,11 +1,11 @@
 """The benchmark's processes: environments per runtime, rtc.conf files, and /proc sampling
-of CPU and memory (starting and stopping them: :mod:`rh_client.processes`)."""
+of CPU and memory (starting and stopping them: :mod:`rh_lab.processes`)."""
 import os
 import threading
 import time
 
-from rh_client import rtcconf
-from rh_client.processes import child_env
+from rh_lab import rtcconf
+from rh_lab.processes import child_env
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

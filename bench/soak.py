@@ -5,7 +5,7 @@ do not complete. Not part of CI (30 minutes by default).
     python -m bench.soak                      # 30 minutes, report in out/soak/
     python -m bench.soak --duration 300 --pause 0.5 --out out/soak-5min
 
-The system is rh_client.system's (RH_HandCtrlWrapper, the simulated unit with a 30 mm
+The system is rh_lab.system's (RH_HandCtrlWrapper, the simulated unit with a 30 mm
 object, the RMRC stand-in; each in an rtcd process of its own, wired by rtresurrect,
 omniNames on a free loopback port). The soak closes (a grasp of the object) and opens
 (to the full width) in turn, each command sent when the last motion has ended and
@@ -29,11 +29,12 @@ import statistics
 import sys
 import time
 
-from rh_client import codes, system as rhsystem
-from rh_client.cli import Gripper
+from rh_client import codes
+from rh_client.gripper import Gripper
 from rh_client.orb import exit_process, get_orb, shutdown_orb
 from rh_client.ports import Samples, Tap, nv_dict
-from rh_client.processes import free_port
+from rh_lab import system as rhsystem
+from rh_lab.processes import free_port
 
 RSS_SLACK_KB, RSS_SLACK_FRACTION = 2048, 0.03
 CLOSE_OK = {int(codes.Reason.OBJECT_GRASPED), int(codes.Reason.COMPLETED)}

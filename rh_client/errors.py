@@ -31,3 +31,7 @@ def describe(err):
     if isinstance(err, CORBA.SystemException):
         return "%s (%s)" % (type(err).__name__, omniORB.minorCodeToString(err) or err.minor())
     return "%s: %s" % (type(err).__name__, err)
+
+
+class CommunicationError(RTCError):
+    """A call that reached no answer: the peer is unreachable, hung or gone."""

@@ -21,8 +21,9 @@ from rtctree.rtc import RTC, RTC__POA, OpenRTM, OpenRTM__POA, SDOPackage
 
 import rtsupport
 from port_samples import N, thpos  # noqa: F401  (shared by the tests that import corba_peer)
-from rh_client import ports, rtcconf
+from rh_client import ports
 from rh_client.orb import activate as orb_activate, deactivate as orb_deactivate, get_orb
+from rh_lab import rtcconf
 from rtsupport import wait_until
 
 REPO = rtsupport.REPO

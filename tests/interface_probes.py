@@ -10,10 +10,11 @@ import omniORB
 import pytest
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 
-from rh_client import cli, codes
+from rh_client import codes
 from rh_client.orb import get_orb
 from rh_client.ports import Connection, Samples, connect_service, find_port
 from rh_idl import JARA_ARM, RTC as RH_RTC
+from rh_tools import rh_gripper as gripper_tool
 from system_probes import MAX_WIDTH, OBJECT, WRAPPER, component, service, tap, wait_standby
 
 TOLERANCE = 0.0005
@@ -213,7 +214,7 @@ def check_mci(orb, system):
 
 def rh_gripper(system, *args):
     out = io.StringIO()
-    status = cli.main(["--naming", system.naming, "--component", WRAPPER] + list(args),
+    status = gripper_tool.main(["--naming", system.naming, "--component", WRAPPER] + list(args),
                       orb=get_orb(), out=out)
     return status, out.getvalue()
 
@@ -221,18 +222,18 @@ def rh_gripper(system, *args):
 def check_rh_gripper_move_and_expect(orb, system):
     ensure_open(orb, system)
     status, output = rh_gripper(system, "move", "35mm", "--wait")
-    assert status == cli.EXIT["ok"], output
+    assert status == gripper_tool.EXIT["ok"], output
     assert "moveGripper(50) -> 0" in output and "(COMPLETED, width 0.035" in output, output
     status, output = rh_gripper(system, "close", "--expect", "3cm", "--epsilon", "1mm")
-    assert status == cli.EXIT["ok"], output
+    assert status == gripper_tool.EXIT["ok"], output
     assert "holding an object of 0.03" in output, output
     status, output = rh_gripper(system, "move", "0.07", "--wait")
-    assert status == cli.EXIT["ok"] and "OPEN after" in output, output
+    assert status == gripper_tool.EXIT["ok"] and "OPEN after" in output, output
     status, output = rh_gripper(system, "close", "--expect", "20mm", "--epsilon", "1mm")
-    assert status == cli.EXIT["mismatch"], output
+    assert status == gripper_tool.EXIT["mismatch"], output
     assert "outside" in output, output
     status, output = rh_gripper(system, "move", "80mm")            # beyond max_width
-    assert status == cli.EXIT["refused"] and "moveGripper(114) -> -3" in output, output
+    assert status == gripper_tool.EXIT["refused"] and "moveGripper(114) -> -3" in output, output
 
 
 def port_names(orb, system):

@@ -15,7 +15,7 @@ import subprocess
 import pytest
 
 import rtsupport
-from rh_client import rtcconf, system as rhsystem
+from rh_lab import rtcconf, system as rhsystem
 from system_probes import OBJECT, RMRC, UNIT, WRAPPER
 
 OPENRTM_PYTHON = os.environ.get("RH_OPENRTM_PYTHON") or "/opt/openrtm-venv/bin/python"

@@ -1,11 +1,11 @@
-"""The shared process helpers (:mod:`rh_client.processes`) with the test suite's settings:
+"""The shared process helpers (:mod:`rh_lab.processes`) with the test suite's settings:
 children run from the working tree, with it and rtctree's stubs (for rtexit) first on
 their path."""
 import os
 import sys
 
-from rh_client import processes
-from rh_client.processes import NamingService, free_port, port_open, wait_until
+from rh_lab import processes
+from rh_lab.processes import NamingService, free_port, port_open, wait_until
 
 __all__ = ["BIN", "REPO", "RTCTREE_STUBS", "NamingService", "Process", "Processes", "child_env",
            "free_port", "port_open", "rtshell", "wait_until"]

@@ -7,9 +7,11 @@ import statistics
 import time
 
 import rtsupport
-from rh_client import cli, codes, system as rhsystem
+from rh_client import codes
+from rh_client.gripper import Gripper
 from rh_client.naming import Naming
 from rh_client.ports import Samples, Tap, find_port
+from rh_lab import system as rhsystem
 
 N = 6
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
@@ -29,7 +31,7 @@ def tap(orb, system, instance, port, samples=None, subscription="new"):
 
 
 def service(orb, system):
-    return cli.Gripper(orb, system.naming, WRAPPER)
+    return Gripper(orb, system.naming, WRAPPER)
 
 
 def connectors(orb, naming, port_name):

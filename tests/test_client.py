@@ -12,24 +12,26 @@ import threading
 import pytest
 
 import rtsupport
-from rh_client import cli, codes, system as rhsystem
+from rh_client import codes
 from rh_client.orb import endpoint_for, get_orb
+from rh_lab import system as rhsystem
+from rh_tools import rh_gripper
 from system_probes import connectors
 
 WRAPPER = rhsystem.WRAPPER
-EXIT = cli.EXIT
+EXIT = rh_gripper.EXIT
 
 
 def gripper(naming, *args, component=WRAPPER):
     """rh-gripper in this process: (exit status, output)."""
     out = io.StringIO()
-    status = cli.main(["--naming", naming, "--component", component] + list(args),
+    status = rh_gripper.main(["--naming", naming, "--component", component] + list(args),
                       orb=get_orb(), out=out)
     return status, out.getvalue()
 
 
 def gripper_process(naming, *args):
-    return subprocess.Popen([sys.executable, "-m", "rh_client.cli", "--naming", naming] +
+    return subprocess.Popen([sys.executable, "-m", "rh_tools.rh_gripper", "--naming", naming] +
                             list(args), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, env=rtsupport.child_env(), cwd=rtsupport.REPO)
 
@@ -81,8 +83,8 @@ def test_not_found_and_usage_statuses(orb, wrapper_only):
     assert gripper(naming, "--port", "Nope", "cond")[0] == EXIT["not_found"]
     dead = "127.0.0.1:%d" % rtsupport.free_port()
     assert gripper(dead, "cond")[0] == EXIT["not_found"]
-    assert cli.main([], orb=orb, out=io.StringIO()) == EXIT["usage"]
-    assert cli.main(["fly"], orb=orb, out=io.StringIO()) == EXIT["usage"]
+    assert rh_gripper.main([], orb=orb, out=io.StringIO()) == EXIT["usage"]
+    assert rh_gripper.main(["fly"], orb=orb, out=io.StringIO()) == EXIT["usage"]
 
 
 def test_wait_reports_the_grasp_and_how_motions_end(orb, whole):
@@ -152,10 +154,10 @@ def test_readme_example_gets_the_reference_through_the_service_port(orb, whole):
 
 
 def test_watch_gives_up_after_five_status_periods_at_least_2s():
-    assert cli.silence_limit("10") == 2.0           # 5 periods = 0.5 s: the floor
-    assert cli.silence_limit("1") == 5.0
-    assert cli.silence_limit("") == cli.MIN_SILENCE  # an older component: no status_rate
-    assert cli.EXIT["no_samples"] == 8
+    assert rh_gripper.silence_limit("10") == 2.0           # 5 periods = 0.5 s: the floor
+    assert rh_gripper.silence_limit("1") == 5.0
+    assert rh_gripper.silence_limit("") == rh_gripper.MIN_SILENCE  # an older component: no status_rate
+    assert rh_gripper.EXIT["no_samples"] == 8
 
 
 def test_the_default_endpoint_is_loopback_for_a_local_naming_service():

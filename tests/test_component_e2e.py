@@ -11,8 +11,10 @@ from rtctree.rtc import OpenRTM
 
 import openrtm_mixed
 import rtsupport
-from rh_client import cli, codes, system as rhsystem
+from rh_client import codes
+from rh_client.errors import NotActiveError
 from rh_client.ports import Injector, find_port
+from rh_lab import system as rhsystem
 from system_probes import (
     GRIP_VEL,
     MAX_WIDTH,
@@ -184,9 +186,8 @@ def test_deactivation_leaves_zero_velocity_on_the_wire(orb, running):
         count = len(jgv.values())
         final_status = status.wait(lambda v: v and v[-1][2][0] == codes.ERROR and v[-1],
                                    what="the final status")
-        with pytest.raises(cli.CommandFailed) as err:
+        with pytest.raises(NotActiveError):
             gripper.call("get_mode")
-        assert err.value.status == cli.EXIT["not_active"]
     finally:
         gripper.close()
         jgv_tap.close()

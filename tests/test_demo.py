@@ -77,6 +77,6 @@ def test_ctrl_c_stops_everything_it_started(tmp_path):
 
 
 def test_committed_rtsprofile_is_the_generated_one():
-    from rh_client import system
+    from rh_lab import system
     with open(os.path.join(rtsupport.REPO, "docs", "system.xml"), encoding="utf-8") as f:
-        assert f.read() == system.profile_xml(), "run: python -m rh_client.system > docs/system.xml"
+        assert f.read() == system.profile_xml(), "run: python -m rh_lab.system > docs/system.xml"

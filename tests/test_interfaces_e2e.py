@@ -17,7 +17,9 @@ from interface_probes import (
     port_names,
     rh_gripper,
 )
-from rh_client import cli, codes, system as rhsystem
+from rh_client import codes
+from rh_lab import system as rhsystem
+from rh_tools import rh_gripper as gripper_tool
 from system_probes import OBJECT, WRAPPER, service, wait_standby
 
 
@@ -58,13 +60,13 @@ def test_rh_gripper_move_and_close_expect(orb, running):
 
 
 def test_a_held_width_outside_expect_exits_9_distinct_from_the_others():
-    assert (cli.EXIT["no_samples"], cli.EXIT["mismatch"]) == (8, 9)
-    assert len(set(cli.EXIT.values())) == len(cli.EXIT)
+    assert (gripper_tool.EXIT["no_samples"], gripper_tool.EXIT["mismatch"]) == (8, 9)
+    assert len(set(gripper_tool.EXIT.values())) == len(gripper_tool.EXIT)
 
 
 def test_rh_gripper_refuses_a_width_without_a_unit_it_knows(orb):
     out = io.StringIO()
-    assert cli.main(["move", "3in"], orb=orb, out=out) == cli.EXIT["usage"]
+    assert gripper_tool.main(["move", "3in"], orb=orb, out=out) == gripper_tool.EXIT["usage"]
 
 
 # ---- which interfaces are offered -----------------------------------------------------
@@ -79,7 +81,7 @@ def test_the_interfaces_parameter_picks_the_ports(orb, naming_service, tmp_path,
         assert port_names(orb, system) == sorted(SPEC_PORTS + extra)
         if MCI[0] not in extra:
             status, output = rh_gripper(system, "move", "35mm")
-            assert status == cli.EXIT["not_found"], output
+            assert status == gripper_tool.EXIT["not_found"], output
         gripper = service(orb, system)        # the spec's service, unchanged
         try:
             assert gripper.call("gripper_close") == codes.Result.OK

@@ -22,8 +22,10 @@ import time
 import pytest
 
 import rtsupport
-from rh_client import cli, codes, netns, processes, rtcconf, system as rhsystem
-from rh_client.system import RMRC, UNIT, WRAPPER
+from rh_client import codes
+from rh_lab import netns, processes, rtcconf, system as rhsystem
+from rh_lab.system import RMRC, UNIT, WRAPPER
+from rh_tools import rh_gripper
 
 NAMING = "198.18.0.1:2809"
 PLACEMENT = {WRAPPER: "a", RMRC: "b", UNIT: "c"}
@@ -388,7 +390,7 @@ class TestOneSystem:
             result = wired.gripper(host, "mode")
             assert result.returncode == 0, (host, result)
         refused = wired.gripper("d", "open")     # its first call, get_ports, is refused
-        assert refused.returncode == cli.EXIT["not_found"], refused
+        assert refused.returncode == rh_gripper.EXIT["not_found"], refused
         assert "does not answer: COMM_FAILURE" in refused.stderr, refused
         assert wired.gripper("c", "mode").stdout.split()[0] == str(int(codes.Mode.STANDBY))
 

@@ -12,9 +12,11 @@ Real processes, real omniNames, real rtcon/rtact, then a grasp through com_tool_
 import pytest
 
 import rtsupport
-from rh_client import cli, codes, system as rhsystem
+from rh_client import codes
+from rh_client.gripper import Gripper
 from rh_client.naming import Naming
 from rh_client.ports import find_port
+from rh_lab import system as rhsystem
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 OPENRTM1 = {"port.data_type_form": "openrtm1"}
@@ -65,7 +67,7 @@ def test_rtcon_wires_all_four_ports_with_10_peers_and_the_grasp_runs(orb, openrt
         props = {nv.name: nv.value.value() for nv in connector.properties}
         assert props["dataport.data_type"] == TYPE_NAME, (src, sport)
     system.rtshell("rtact", *[system.path_of(i) for i in (WRAPPER, UNIT, RMRC)])
-    gripper = cli.Gripper(orb, system.naming, WRAPPER)
+    gripper = Gripper(orb, system.naming, WRAPPER)
     try:
         rtsupport.wait_until(lambda: gripper.call("get_cond") == codes.Condition.OPEN, 15.0,
                              what="OPEN (ThPos arriving)")

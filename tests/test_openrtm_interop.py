@@ -11,7 +11,7 @@ import pytest
 
 import rtsupport
 from openrtm_mixed import env_for
-from rh_client import rtcconf
+from rh_lab import rtcconf
 from rtsupport import rtshell, wait_until
 
 pytestmark = [

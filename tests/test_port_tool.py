@@ -17,13 +17,15 @@ import pytest
 import openrtm_mixed
 import rtsupport
 from openrtm_mixed import OPENRTM_PYTHON, env_for
-from rh_client import datatypes, porttool, system as rhsystem
+from rh_client import datatypes
 from rh_client.naming import Naming
 from rh_client.ports import Samples, Tap, find_port, nv_dict
-from rh_client.processes import omninames_binary
+from rh_lab import system as rhsystem
+from rh_lab.processes import omninames_binary
+from rh_tools import rh_port
 
 WRAPPER, UNIT = rhsystem.WRAPPER, rhsystem.UNIT
-EXIT = porttool.EXIT
+EXIT = rh_port.EXIT
 CATIOR = os.path.join(os.path.dirname(omninames_binary()), "catior")
 TYPED = os.path.join(rtsupport.REPO, "tests", "components", "Typed.py")
 ANGLES = ["0.125", "-0.25", "0.375", "-0.5", "0.625", "-0.75"]
@@ -110,9 +112,9 @@ def read_csv(path):
 
 
 def in_process(orb, *args):
-    """porttool.main in this process: (exit status, stdout)."""
+    """rh_port.main in this process: (exit status, stdout)."""
     out = io.StringIO()
-    status = porttool.main([str(a) for a in args], orb=orb, out=out)
+    status = rh_port.main([str(a) for a in args], orb=orb, out=out)
     return status, out.getvalue()
 
 

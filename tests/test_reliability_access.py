@@ -20,7 +20,7 @@ from rtctree.rtc import RTC
 import gripper_logic as gl
 import rtsupport
 from corba_peer import WRAPPER, Component, orb, resolve, service
-from rh_client.processes import omninames_binary
+from rh_lab.processes import omninames_binary
 from rtsupport import free_port, rtshell
 
 CATIOR = os.path.join(os.path.dirname(omninames_binary()), "catior")

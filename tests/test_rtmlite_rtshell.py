@@ -8,7 +8,7 @@ import sys
 import pytest
 
 import rtsupport
-from rh_client import rtcconf
+from rh_lab import rtcconf
 from rtsupport import rtshell, wait_until
 
 HOST = os.uname()[1]

@@ -21,8 +21,8 @@ from rtctree.rtc import RTC, SDOPackage
 
 import rtsupport
 from corba_peer import nv, nv_dict
-from rh_client import system as rhsystem
 from rh_client.naming import Naming
+from rh_lab import system as rhsystem
 from rtse_client import Poll, apply, make_observer, rtse_observer_profile
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC

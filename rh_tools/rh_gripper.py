@@ -22,14 +22,6 @@ obtained the standard OpenRTM way, by connecting to the service port
 So this also works against the original C++ component. ``move`` needs the component's
 ``ManipulatorCommonInterface_Middle`` port (not in the spec): moveGripper takes a whole
 percentage of max_width, so the width is rounded to 1 % of max_width (0.7 mm at 70 mm).
-
-Exit status (see :data:`EXIT`): 0 done; 1 the component answered with an error code;
-2 usage; 3 the motion ended without reaching its target (stopped, obstruction, timeout,
-...); 4 --wait gave up; 5 the component is not active; 6 naming service, component or
-port not found; 7 communication failure; 8 watch received no GripperStatus for
-:func:`silence_limit` (the component cannot reach this host's endpoint, or stopped writing);
-9 ``close --expect``: closed, but the held width is not within WIDTH +/- E (no object, or
-one of another size).
 """
 from __future__ import annotations
 
@@ -43,32 +35,34 @@ from omniORB import CORBA
 
 from rh_client import codes, interrupts, portio
 from rh_client.errors import (
-    ConnectError,
+    CommunicationError,
     NotActiveError,
-    NotFoundError,
     RTCError,
-    describe,
-    is_not_active,
 )
-from rh_client.naming import Naming, add_network_options, split_rtshell_path
+from rh_client.exitcodes import ExitCodes
+from rh_client.gripper import Gripper, call_failure
+from rh_client.naming import add_network_options, split_rtshell_path
 from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
-from rh_client.ports import connect_service, find_port, nv_dict
-from rh_hardware import (
-    MCI_INSTANCE,
-    MCI_PORT,
-    MCI_TYPE,
-    SERVICE_INSTANCE,
-    SERVICE_PORT,
-    SERVICE_TYPE,
-)
-from rh_idl import JARA_ARM, _GlobalIDL
+from rh_client.ports import nv_dict
+from rh_hardware import PER_METRE, SERVICE_INSTANCE, SERVICE_PORT, STATUS_PORT
+from rh_idl import JARA_ARM
 
-EXIT = {
-    "ok": 0, "refused": 1, "usage": 2, "interrupted": 3, "wait_timeout": 4,
-    "not_active": 5, "not_found": 6, "communication": 7, "no_samples": 8, "mismatch": 9,
-}
-STATUS_PORT = "GripperStatus"
-PER_METRE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
+EXIT = ExitCodes(
+    ("ok", 0, "done"),
+    ("refused", 1, "the component answered with an error code"),
+    ("usage", 2, "usage"),
+    ("interrupted", 3, "the motion ended without reaching its target (stopped, obstruction, "
+     "timeout, ...)"),
+    ("wait_timeout", 4, "--wait gave up (--timeout)"),
+    ("not_active", 5, "the component is not active"),
+    ("not_found", 6, "naming service, component or port not found"),
+    ("communication", 7, "communication failure"),
+    ("no_samples", 8, "watch received no GripperStatus for five status periods (at least "
+     "2 s): the component cannot reach this host's endpoint, or stopped writing"),
+    ("mismatch", 9, "close --expect: closed, but the held width is not within WIDTH +/- E "
+     "(no object, or one of another size)"),
+)
+__doc__ += "\n" + EXIT.docstring()
 DEFAULT_EPSILON = "5mm"
 DEFAULT_COMPONENT = "RH_HandCtrlWrapper0"
 POLL_INTERVAL = 0.01
@@ -97,90 +91,13 @@ class CommandFailed(Exception):
         self.status = status
 
 
-def _failure(err, what):
-    """CORBA exception of a call -> CommandFailed with the right status."""
-    if is_not_active(err):
-        return CommandFailed(EXIT["not_active"], "%s: the component is not active (its "
-                             "com_tool_ctrl exists only while it is ACTIVE; activate it, "
-                             "e.g. with rtact)" % what)
-    return CommandFailed(EXIT["communication"], "%s: %s" % (what, describe(err)))
-
-
-class Gripper:
-    """A connection to one component's com_tool_ctrl (and, if it has one, GripperStatus)."""
-
-    def __init__(self, orb, naming, component, port=SERVICE_PORT, instance=SERVICE_INSTANCE):
-        self.orb = orb
-        address, path = split_rtshell_path(component, naming)
-        try:
-            self.path, self.rtc = Naming(orb, address).find_component(path)
-            self.address = address
-            service_port = find_port(self.rtc, port)
-        except NotFoundError as err:
-            raise CommandFailed(EXIT["not_found"], str(err)) from None
-        try:
-            self.connection, obj = connect_service(orb, service_port, SERVICE_TYPE,
-                                                          instance, name="rh_gripper")
-        except NotActiveError as err:
-            raise CommandFailed(EXIT["not_active"], str(err)) from None
-        except ConnectError as err:
-            raise CommandFailed(EXIT["not_found"], "%s: %s" % (port, err)) from None
-        self.service = obj._narrow(_GlobalIDL.com_tool_ctrl) if obj is not None else None
-        if self.service is None:
-            self.connection.close()
-            raise CommandFailed(EXIT["not_found"], "%s publishes no com_tool_ctrl" % port)
-        self._mci_connection = None
-
-    def mci(self):
-        """The component's JARA MCI (Middle) provider, connected on first use."""
-        if self._mci_connection is None:
-            try:
-                port = find_port(self.rtc, MCI_PORT)
-                self._mci_connection, obj = connect_service(
-                    self.orb, port, MCI_TYPE, MCI_INSTANCE, name="rh_gripper_mci")
-            except NotActiveError as err:
-                raise CommandFailed(EXIT["not_active"], str(err)) from None
-            except RTCError as err:
-                raise CommandFailed(EXIT["not_found"], "%s (move needs the component's JARA "
-                                    "MCI port): %s" % (MCI_PORT, err)) from None
-            self._mci = obj._narrow(JARA_ARM.ManipulatorCommonInterface_Middle)
-        return self._mci
-
-    def call(self, operation):
-        """Invoke an operation of com_tool_ctrl; its return value."""
-        try:
-            return getattr(self.service, operation)()
-        except CORBA.Exception as err:
-            raise _failure(err, operation) from None
-
-    def status_port(self):
-        """The GripperStatus OutPort, or None (e.g. the original C++ component)."""
-        try:
-            return find_port(self.rtc, STATUS_PORT)
-        except NotFoundError:
-            return None
-
-    def parameter(self, name, default):
-        """A parameter of the component's active configuration set, else ``default``."""
-        try:
-            conf = self.rtc.get_configuration()
-            active = conf.get_active_configuration_set()
-            return nv_dict(active.configuration_data).get(name, default).strip()
-        except CORBA.Exception:
-            return default
-
-    def length_unit(self):
-        return self.parameter("length_unit", "m")
-
-    def close(self):
-        if self._mci_connection is not None:
-            self._mci_connection.close()
-        self.connection.close()
-
-
-def status_reader(orb, port):
-    """GripperStatus samples as they arrive (a portio.Reader; close it after)."""
-    return portio.Reader(orb, [portio.PortRef(port)], name="rh_gripper_status")
+def _failed(err):
+    """A client error -> CommandFailed with the exit status it means."""
+    if isinstance(err, NotActiveError):
+        return CommandFailed(EXIT["not_active"], str(err))
+    if isinstance(err, CommunicationError):
+        return CommandFailed(EXIT["communication"], str(err))
+    return CommandFailed(EXIT["not_found"], str(err))
 
 
 def format_status(sample, unit):
@@ -208,7 +125,7 @@ def _command(gripper, args, out):
     if not (args.wait or getattr(args, "expect", None) is not None):
         return EXIT["ok"]
     port = gripper.status_port()
-    feed = status_reader(gripper.orb, port) if port is not None else None
+    feed = gripper.status_reader(port) if port is not None else None
     try:
         return _wait(gripper, args, feed, out)
     finally:
@@ -229,7 +146,7 @@ def _move(gripper, args, out):
     try:
         answer = gripper.mci().moveGripper(ratio)
     except CORBA.Exception as err:
-        raise _failure(err, "moveGripper") from None
+        raise _failed(call_failure(err, "moveGripper")) from None
     print("moveGripper(%d) -> %d (%s), %d %% of max_width %.4g mm = %.4g mm" % (
         ratio, answer.id, answer.comment, ratio, max_width * 1000.0, max_width * ratio * 10.0),
         file=out)
@@ -322,7 +239,7 @@ def _watch(gripper, args, out):
         raise CommandFailed(EXIT["not_found"], "the component has no %s port" % STATUS_PORT)
     unit = gripper.length_unit()
     patience = silence_limit(gripper.parameter("status_rate", ""))
-    feed = status_reader(gripper.orb, port)
+    feed = gripper.status_reader(port)
     print("watching %s:%s (Ctrl-C to stop)" % (gripper.path, STATUS_PORT), file=out, flush=True)
     last, printed = None, 0
     try:
@@ -350,10 +267,7 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="rh-gripper", description="Open, close, stop and query the RH gripper "
         "through RH_HandCtrlWrapper's com_tool_ctrl service.",
-        epilog="Exit status: 0 done, 1 error code from the component, 2 usage, 3 motion "
-        "ended without reaching its target, 4 --wait timed out, 5 component not active, "
-        "6 not found, 7 communication failure, 8 watch received no samples, 9 close "
-        "--expect: held width not within WIDTH +/- E.")
+        epilog=EXIT.sentence())
     add_network_options(parser, "naming service")
     parser.add_argument("--component", "-c", default=DEFAULT_COMPONENT, metavar="NAME",
                         help="instance name or naming path (default %(default)s)")
@@ -410,9 +324,10 @@ def run(argv=None, orb=None, out=None):
         if args.command in ("cond", "mode"):
             return _query(gripper, args, out)
         return _watch(gripper, args, out)
-    except CommandFailed as err:
-        print("rh-gripper: %s" % err, file=sys.stderr)
-        return err.status
+    except (CommandFailed, RTCError) as err:
+        failure = err if isinstance(err, CommandFailed) else _failed(err)
+        print("rh-gripper: %s" % failure, file=sys.stderr)
+        return failure.status
     except KeyboardInterrupt:
         print("rh-gripper: interrupted", file=sys.stderr)
         return EXIT["interrupted"] if args.command in ("open", "close", "move") else EXIT["ok"]

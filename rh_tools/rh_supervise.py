@@ -13,8 +13,7 @@ answer. Every such action is logged.
 It never activates, deactivates, configures or commands anything after the start: a
 restarted component is wired again and left as its process started it (logged, so that
 a person activates it). The components keep OpenRTM's semantics; the watchdogs that
-stop the gripper are theirs. Ends on Ctrl-C or SIGTERM (exit status 0); 2 usage or an
-unreadable profile; 1 when the start failed.
+stop the gripper are theirs. Ends on Ctrl-C or SIGTERM.
 """
 from __future__ import annotations
 
@@ -29,12 +28,20 @@ import rtsprofile.rts_profile
 from omniORB import CORBA
 from rtctree.rtc import RTC, SDOPackage
 
-from rh_client import processes
 from rh_client.errors import RTCError, describe
+from rh_client.exitcodes import ExitCodes
 from rh_client.naming import DEFAULT_NAMING, Naming
 from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
+from rh_lab import processes
 
 log = logging.getLogger("rh-supervise")
+
+EXIT = ExitCodes(
+    ("ok", 0, "ended by Ctrl-C or SIGTERM"),
+    ("start_failed", 1, "the start failed (rtresurrect or rtstart)"),
+    ("usage", 2, "usage, or a profile that cannot be read"),
+)
+__doc__ += "\n" + EXIT.docstring()
 
 CALL_TIMEOUT_MS = 1000
 """Calls to a peer behind a cut link give up after this, so that a round never waits
@@ -217,7 +224,8 @@ def rtshell(*argv):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(prog="rh-supervise", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="rh-supervise", description=__doc__.split("\n\n")[0],
+                                     epilog=EXIT.sentence())
     parser.add_argument("profile", help="the system's RTSProfile (XML), e.g. docs/system.xml")
     parser.add_argument("--interval", type=float, default=0.2, metavar="S",
                         help="seconds between two looks at the connectors (default %(default)s)")
@@ -236,7 +244,7 @@ def run(argv=None):
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exit_:
-        return 2 if exit_.code else 0
+        return EXIT["usage"] if exit_.code else EXIT["ok"]
     logging.basicConfig(level=logging.INFO, stream=sys.stderr,
                         format="%(asctime)s rh-supervise: %(message)s")
     try:
@@ -244,7 +252,7 @@ def run(argv=None):
             profile = rtsprofile.rts_profile.RtsProfile(xml_spec=f)
     except Exception as err:   # OSError, or whatever the XML parser raises
         print("rh-supervise: cannot read %s: %s" % (args.profile, err), file=sys.stderr)
-        return 2
+        return EXIT["usage"]
     paths = {c.instance_name: c.path_uri for c in profile.components}
     links = links_of(profile)
     naming = next(iter(paths.values())).partition("/")[0] if paths else DEFAULT_NAMING
@@ -253,7 +261,7 @@ def run(argv=None):
                   endpoint=endpoint_for(naming))
     supervisor = Supervisor(orb, links, args.interval)
     previous = signal.signal(signal.SIGTERM, lambda *a: supervisor.stop.set())
-    status = 0
+    status = EXIT["ok"]
     try:
         if not args.no_start and supervisor.wait_for_components(paths.values(),
                                                                 STARTUP_TIMEOUT):
@@ -265,7 +273,7 @@ def run(argv=None):
         pass
     except RuntimeError as err:   # a failed start (ProcessError is one)
         log.error("%s", err)
-        status = 1
+        status = EXIT["start_failed"]
     finally:
         signal.signal(signal.SIGTERM, previous)
         shutdown_orb()

@@ -8,7 +8,7 @@ and configured from an RTSProfile.
     RH_HandCtrlWrapper0.JointGripVel -> RHUnitSim0.JointGripVel
 
 :func:`system_profile` builds that RTSProfile (``docs/system.xml`` is its output for a
-naming service at 127.0.0.1:2809: ``python -m rh_client.system > docs/system.xml``);
+naming service at 127.0.0.1:2809: ``python -m rh_lab.system > docs/system.xml``);
 :class:`System` starts, wires (``rtresurrect``), activates (``rtstart``) and stops it.
 Processes are ended by the PIDs started here, never by name.
 """
@@ -29,13 +29,13 @@ import rtsprofile.ports
 import rtsprofile.rts_profile
 import rtsprofile.targets
 
-from rh_client import rtcconf
 from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
 from rh_client.orb import LOOPBACK, get_orb
 from rh_client.ports import DATA_TYPE
-from rh_client.processes import NamingService, Process, child_env, rtshell, wait_until
 from rh_hardware import GRIPPER_PORT, MCI_PORT, SERVICE_PORT
+from rh_lab import rtcconf
+from rh_lab.processes import NamingService, Process, child_env, rtshell, wait_until
 
 WRAPPER, UNIT, RMRC = "RH_HandCtrlWrapper0", "RHUnitSim0", "RMRCStandIn0"
 PROFILE_DATE = "2026-01-01T00:00:00"
@@ -304,7 +304,7 @@ class System:
 
 
 def main(argv=None):
-    """Print the RTSProfile: ``python -m rh_client.system [HOST:PORT] > docs/system.xml``."""
+    """Print the RTSProfile: ``python -m rh_lab.system [HOST:PORT] > docs/system.xml``."""
     argv = sys.argv[1:] if argv is None else argv
     sys.stdout.write(profile_xml(argv[0] if argv else DEFAULT_NAMING))
     return 0

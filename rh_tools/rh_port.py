@@ -13,11 +13,6 @@ PORT is ``COMPONENT:PORT``: an instance name as rh-gripper takes it (``NAME.rtc`
 interface types); values are the sample's members but ``tm``, flattened (see
 rh_client.datatypes), the CSV is rh_client.portlog's. Each connector this process makes
 is released when it ends, also on Ctrl-C and SIGTERM.
-
-Exit status (see :data:`EXIT`): 0 done; 1 the InPort refused a sample; 2 usage (also
-values that do not fit the port's type, nothing sent); 3 a port sent nothing for
---silence s; 4 the port's data type is unknown; 6 naming service, component or port not
-found; 7 communication failure.
 """
 from __future__ import annotations
 
@@ -32,11 +27,20 @@ from rtctree.rtc import OpenRTM
 
 from rh_client import datatypes, interrupts, plot, portio, portlog
 from rh_client.errors import NotFoundError, RTCError, describe
+from rh_client.exitcodes import ExitCodes
 from rh_client.naming import add_network_options, split_rtshell_path
 from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
 
-EXIT = {"ok": 0, "refused": 1, "usage": 2, "silent": 3, "unknown_type": 4, "not_found": 6,
-        "communication": 7}
+EXIT = ExitCodes(
+    ("ok", 0, "done"),
+    ("refused", 1, "the InPort refused a sample"),
+    ("usage", 2, "usage (also values that do not fit the port's type: nothing is sent)"),
+    ("silent", 3, "a port sent nothing for --silence s"),
+    ("unknown_type", 4, "the port's data type is unknown"),
+    ("not_found", 6, "naming service, component or port not found"),
+    ("communication", 7, "communication failure"),
+)
+__doc__ += "\n" + EXIT.docstring()
 DEFAULT_SILENCE = 5.0     # s without a sample before print/log give up
 SUMMARY_PERIOD = 1.0      # s between --rate lines
 DEFAULT_LINGER = 1.0      # s the inject connector outlives the last sample
@@ -264,9 +268,7 @@ def build_parser():
         prog="rh-port", description="Print, inject, log and plot the data ports of running "
         "OpenRTM components (rtprint, rtinject and rtlog for this Python).",
         epilog="PORT is COMPONENT:PORT (instance name, naming path or rtshell path "
-        "/HOST:PORT/ctx/NAME.rtc:PORT). Exit status: 0 done, 1 a sample refused, 2 usage "
-        "or values that do not fit the port's type, 3 a port sent nothing for --silence s, "
-        "4 unknown data type, 6 not found, 7 communication failure.")
+        "/HOST:PORT/ctx/NAME.rtc:PORT). " + EXIT.sentence())
     add_network_options(parser, "naming service when PORT names none")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

@@ -6,9 +6,6 @@ RMRC stand-in as three rtcd processes, wires, configures and activates them from
 RTSProfile (rtresurrect, rtstart), closes the gripper on the object and opens it again
 with ``rh-gripper``, prints a timeline, writes ``run.csv`` and ``run.png`` (width and
 gripper velocity against time) to ``--out`` and shuts everything down, also on Ctrl-C.
-
-Exit status: 0 when the close ended in a grasp of the object and the open completed;
-1 otherwise; 130 when interrupted.
 """
 from __future__ import annotations
 
@@ -21,13 +18,21 @@ import subprocess
 import sys
 import time
 
-from rh_client import codes, plot, system as rhsystem
+from rh_client import codes, plot
 from rh_client.errors import RTCError
+from rh_client.exitcodes import ExitCodes
 from rh_client.naming import Naming, add_network_options
 from rh_client.orb import command_main, endpoint_for, get_orb, shutdown_orb
 from rh_client.ports import Samples, Tap, find_port
-from rh_client.processes import executable
+from rh_lab import system as rhsystem
+from rh_lab.processes import executable
 
+EXIT = ExitCodes(
+    ("ok", 0, "the close ended in a grasp of the object and the open completed"),
+    ("failed", 1, "otherwise"),
+    ("interrupted", 130, "interrupted (Ctrl-C or SIGTERM)"),
+)
+__doc__ += "\n" + EXIT.docstring()
 TAP_RATE = 100.0          # Hz: ThPos and JointGripVel are sampled at this rate for the record
 STATUS_RATE = 50.0        # Hz: the wrapper's status_rate during the demo
 PROGRESS_EVERY = 0.5      # s: timeline lines while the gripper moves
@@ -72,7 +77,7 @@ def tap_system(orb, system, recorder):
 def rh_gripper(naming, *args):
     """Run the rh-gripper command; (exit status, output)."""
     exe = executable("rh-gripper")
-    argv = [exe] if os.path.exists(exe) else [sys.executable, "-m", "rh_client.cli"]
+    argv = [exe] if os.path.exists(exe) else [sys.executable, "-m", "rh_tools.rh_gripper"]
     argv += ["--naming", naming] + list(args)
     print("$ rh-gripper --naming %s %s" % (naming, " ".join(args)), flush=True)
     result = subprocess.run(argv, capture_output=True, text=True, timeout=60)
@@ -222,7 +227,7 @@ def run(args):
                                                                  args.out))
     ok = ok and close_status == 0 and open_status == 0
     print("demo %s in %.1f s" % ("succeeded" if ok else "FAILED", time.monotonic() - t_start))
-    return 0 if ok else 1
+    return EXIT["ok"] if ok else EXIT["failed"]
 
 
 def main(argv=None):
@@ -231,7 +236,8 @@ def main(argv=None):
 
 
 def _main(argv):
-    parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0],
+                                     epilog=EXIT.sentence())
     parser.add_argument("--out", default=os.path.join("out", "demo"),
                         help="directory for run.csv, run.png and the logs (default %(default)s)")
     add_network_options(parser, "naming service to use; one is started on a free loopback "
@@ -250,7 +256,7 @@ def _main(argv):
         return run(args)
     except KeyboardInterrupt:
         print("rh-demo: interrupted; everything it started has been stopped", file=sys.stderr)
-        return 130
+        return EXIT["interrupted"]
     finally:
         signal.signal(signal.SIGTERM, previous)
         shutdown_orb()

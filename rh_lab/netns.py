@@ -21,7 +21,7 @@ import os
 import shutil
 import subprocess
 
-from rh_client.processes import Process
+from rh_lab.processes import Process
 
 SUBNET = "198.18.0.0/24"
 PREFIX_LEN = 24
