@@ -30,7 +30,7 @@ from rtmlite.listeners import (
     ConnectorListenerType as Event,
     ListenerTable,
 )
-from rtmlite.portbase import PortBase, set_call_timeout
+from rtmlite.portbase import PortBase, set_call_timeout, start_helper
 from rtmlite.ratelimit import RateLimitedLog
 
 _log = logging.getLogger(__name__)
@@ -200,8 +200,7 @@ class _DataPort(PortBase):
             return
         _log.warning("port %s: connector %s lost (%s); disconnecting it",
                      self._profile_name, conn.id, err)
-        threading.Thread(target=self.disconnect, args=(conn.id,), daemon=True,
-                         name="rtmlite-drop-%s" % conn.id[:8]).start()
+        start_helper(self.disconnect, (conn.id,), "rtmlite-drop-%s" % conn.id[:8])
 
     # ---- PortBase hooks -------------------------------------------------------------
     def _prepare_connect(self, cp):

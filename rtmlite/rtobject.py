@@ -32,7 +32,7 @@ import uuid
 from omniORB import CORBA
 from rtctree.rtc import RTC, OpenRTM__POA, SDOPackage
 
-from rtmlite import nvutil, orb
+from rtmlite import nvutil, orb, portbase
 from rtmlite.config import ConfigAdmin, Configuration
 from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, check_scheduling
 from rtmlite.observer import EC_STATUS, PORT_PROFILE, RTC_STATUS, ObserverHub
@@ -354,6 +354,10 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
         return self.finalize()
 
     def _shutdown(self):
+        try:    # every connector of every port at once: one call timeout for all hung peers
+            portbase.release_ports(list(self._ports))
+        except Exception:
+            _log.exception("%s: releasing its connectors failed", self.getInstanceName())
         for port in self._ports:
             try:
                 port.finalize()
@@ -492,6 +496,16 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 self._objref = orb.activate(self)
             return self._objref
 
+    def rtshell_paths(self):
+        """The component's rtshell paths, ``/<naming service>/<name>``, one per name and
+        naming service (for messages that tell the user a command)."""
+        names = [n.strip() for n in self._properties.getProperty("naming.names").split(",")
+                 if n.strip()]
+        config = getattr(self._manager, "getConfig", None)
+        servers = config().getProperty("corba.nameservers") if config is not None else ""
+        servers = [a.strip() for a in servers.split(",") if a.strip()]
+        return ["/%s/%s" % (server, name) for server in servers for name in names]
+
     def getInstanceName(self):
         return self._properties.getProperty("instance_name")
 
@@ -537,6 +551,7 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
                 return False
             port.setOwner(self.getObjRef(), self.getInstanceName())
             port.observers = self._observers
+            port.rtshell_paths = self.rtshell_paths
             self._port_names[name] = port
             self._ports.append(port)
         self._tell(PORT_PROFILE, "ADD", port.getName())

@@ -8,6 +8,7 @@ that shows the reaction (taps with ``flush`` subscriptions, arrival times on the
 monotonic clock) and printed (``pytest -s``); docs/reliability.md quotes them."""
 import os
 import signal
+import subprocess
 import time
 
 import omniORB
@@ -17,7 +18,21 @@ from rtctree.rtc import RTC
 
 import gripper_logic as gl
 import rtsupport
-from corba_peer import RMRC, UNIT, WRAPPER, Component, Feeder, N, Tap, link, resolve, service, thpos
+from corba_peer import (
+    RMRC,
+    UNIT,
+    WRAPPER,
+    Component,
+    Feeder,
+    N,
+    Tap,
+    data_properties,
+    link,
+    nv,
+    resolve,
+    service,
+    thpos,
+)
 from rtsupport import wait_until
 
 TIMEOUT = 0.1     # s: the wrapper's default jointvel_timeout and width_timeout
@@ -222,8 +237,8 @@ def test_a_hung_reader_holds_the_writer_once_for_the_call_timeout_then_is_droppe
 
 
 def test_a_hung_peer_does_not_hold_the_ports_profile_calls(loop):
-    """rtcat/rtls -l stay responsive while a connected peer hangs: the dead-peer check
-    waits at most 0.5 s, and a second call while that check is still held answers at once."""
+    """rtcat/rtls -l stay responsive while a connected peer hangs: the dead-peer check runs
+    in the background, and the calls answer with the connectors known."""
     wrapper, unit, svc, out, status = loop
     port = wrapper.port("ThPos")           # connected to the unit's ThPos
     omniORB_timeout_ms = 2000
@@ -237,8 +252,146 @@ def test_a_hung_peer_does_not_hold_the_ports_profile_calls(loop):
             finally:
                 took.append(time.monotonic() - started)
             assert len(profiles) == 1           # the hung peer's connector is still listed
-    print("\nget_connector_profiles with a hung peer: %.2f s, then %.2f s" % tuple(took))
-    assert took[0] <= 1.0 and took[1] <= 0.25
+    print("\nget_connector_profiles with a hung peer: %.3f s, then %.3f s" % tuple(took))
+    assert max(took) <= 1.0
+
+
+def _wired(a, b):
+    """The connector ids both ports list (a working connection), from each side's lists."""
+    ids = lambda port: {prof.connector_id for prof in port.get_connector_profiles()}  # noqa: E731
+    return ids(a) & ids(b)
+
+
+def _the_system(processes, naming, tmp_path, extra=(), rmrc_active=True):
+    """The wrapper, the unit (30 mm object) and the RMRC stand-in, each in an rtcd of its
+    own, wired both ways with stock rtcon; the unit and the wrapper active."""
+    wrapper = Component(processes, tmp_path, naming, WRAPPER, extra=extra)
+    unit = Component(processes, tmp_path, naming, UNIT, extra=extra,
+                     params={"width": "0.07", "object_width": "0.03"})
+    rmrc = Component(processes, tmp_path, naming, RMRC, extra=extra)
+    for line in _RTCON_LINES:
+        _rtcon(line, wrapper, unit, rmrc, check=True)
+    for component in (unit, wrapper) + ((rmrc,) if rmrc_active else ()):
+        assert component.activate() == RTC.RTC_OK
+    return wrapper, unit, rmrc
+
+
+_RTCON_LINES = ["U:ThPos W:ThPos", "W:JointGripVel U:JointGripVel", "R:JointVel W:JointVel",
+                "W:Th R:Th"]
+
+
+def _rtcon(line, wrapper, unit, rmrc, check=False):
+    """``rtcon`` of a line such as ``U:ThPos W:ThPos`` (W wrapper, U unit, R RMRC)."""
+    named = {"W": wrapper, "U": unit, "R": rmrc}
+    paths = ["%s:%s" % (named[c].path(), port)
+             for c, port in (item.split(":") for item in line.split())]
+    return rtsupport.rtshell("rtcon", *paths, check=check)
+
+
+def _gripper(naming, *args):
+    return subprocess.run([os.path.join(rtsupport.BIN, "rh-gripper"), "--naming", naming.address]
+                          + list(args), env=rtsupport.child_env(), cwd=rtsupport.REPO,
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_one_profile_sweep_with_both_peers_hung_answers_at_once(processes, naming, tmp_path):
+    """RTSystemEditor's poll and rtls -l: get_port_profile and get_connector_profiles on
+    each of the wrapper's nine ports while RMRC and the unit are both stopped (SIGSTOP).
+    Each call used to wait 0.5 s for the dead-peer check of a port with a hung peer (2 s a
+    sweep); the check now runs in the background and every call answers at once."""
+    wrapper, unit, rmrc = _the_system(processes, naming, tmp_path)
+    ports = wrapper.rtc.get_ports()
+    assert len(ports) == 9
+    for port in ports:
+        omniORB.setClientCallTimeout(port, 5000)
+    took = []
+    with Stopped(unit), Stopped(rmrc):
+        for _ in range(3):
+            started = time.monotonic()
+            for port in ports:
+                port.get_port_profile()
+                port.get_connector_profiles()
+            took.append(time.monotonic() - started)
+    print("\nprofile sweep of 9 ports, both peers hung: %s s" % ", ".join("%.3f" % t for t in took))
+    assert max(took) <= 1.0
+
+
+HOLD_PAST_THE_CALL_TIMEOUT = 12.0
+"""s: longer than the ORB's call timeout (OpenRTM's default 10 s), as in issue 20: the
+wrapper's disconnect notification times out and the unit, when it wakes, never gets it."""
+
+
+def test_a_unit_held_past_the_call_timeout_is_wired_again_by_the_same_rtcon(
+        processes, naming, tmp_path):
+    """RHUnitSim stopped (SIGSTOP) for 12 s: the wrapper drops its JointGripVel connector
+    (the flush put times out) but its notify_disconnect to the unit times out too, so the
+    unit's InPort keeps its half. OpenRTM's rule refused the same rtcon line after that
+    (already connected); now the unit asks the wrapper's port whether it still lists that
+    connector, drops the stale half and accepts the connection."""
+    wrapper, unit, rmrc = _the_system(processes, naming, tmp_path)
+    jgv_w, jgv_u = wrapper.port("JointGripVel"), unit.port("JointGripVel")
+    thpos_u, thpos_w = unit.port("ThPos"), wrapper.port("ThPos")
+    assert _wired(jgv_w, jgv_u)
+    wrapper.mark()
+    with Stopped(unit) as held:
+        wait_until(lambda: time.monotonic() >= held.at + HOLD_PAST_THE_CALL_TIMEOUT,
+                   HOLD_PAST_THE_CALL_TIMEOUT + 5, interval=0.1, what="the hold")
+    wrapper.wait_for(r"port RH_HandCtrlWrapper0.JointGripVel: notify_disconnect\(\S+\) on a "
+                     r"peer failed: CORBA.TIMEOUT")
+    stale = {p.connector_id for p in jgv_u.get_connector_profiles()}
+    assert stale and not _wired(jgv_w, jgv_u), "the trap of issue 20: a half on the unit only"
+    unit.mark()
+    again = _rtcon("W:JointGripVel U:JointGripVel", wrapper, unit, rmrc)
+    assert again.returncode == 0, again
+    unit.wait_for(r"WARNING: rtmlite.portbase: port RHUnitSim0.JointGripVel: connector %s "
+                  r"\(.*\) is no longer listed by its peer" % stale.pop())
+    assert len(_wired(jgv_w, jgv_u)) == 1 and len(jgv_u.get_connector_profiles()) == 1
+    if not _wired(thpos_u, thpos_w):       # the unit's own put, caught by the stop, timed out
+        assert _rtcon("U:ThPos W:ThPos", wrapper, unit, rmrc).returncode == 0
+    closed = _gripper(naming, "close", "--wait")
+    assert closed.returncode == 0 and "OBJECT_GRASPED" in closed.stdout, closed
+
+
+def test_a_connect_the_peer_cannot_confirm_is_refused_naming_the_command_that_clears_it(
+        processes, naming, tmp_path):
+    """The wrapper's JointVel holds a connector to RMRC's, and RMRC hangs (SIGSTOP): a new
+    connection between the two ports (rtcon, the wrapper's port first) is refused, since
+    RMRC cannot say whether the old one is stale; the wrapper logs the connector and the
+    rtdis line that clears it. That line works while RMRC still hangs (it takes the
+    wrapper one call timeout, set to 2 s here through corba.args), and afterwards RMRC's
+    leftover half is replaced by the next rtcon."""
+    extra = ["corba.args: -ORBclientCallTimeOutPeriod 2000 -ORBinConScanPeriod 0"]
+    wrapper, unit, rmrc = _the_system(processes, naming, tmp_path, extra=extra,
+                                      rmrc_active=False)   # an inactive RMRC writes nothing
+    jv_r, jv_w = rmrc.port("JointVel"), wrapper.port("JointVel")
+    (old,) = _wired(jv_r, jv_w)
+    wrapper.mark()
+    with Stopped(rmrc):
+        # (rtcon itself would hang on RMRC's component; RTSystemEditor's drop from the
+        # wrapper's port is one connect call, as here)
+        profile = RTC.ConnectorProfile("JointVel_JointVel", "", [jv_w, jv_r], [
+            nv(k, v) for k, v in data_properties("new").items()])
+        omniORB.setClientCallTimeout(jv_w, 10000)
+        started = time.monotonic()
+        code, _ = jv_w.connect(profile)
+        took = time.monotonic() - started
+        assert code == RTC.PRECONDITION_NOT_MET
+        line = wrapper.wait_for(r"ERROR: rtmlite.portbase: port RH_HandCtrlWrapper0.JointVel: "
+                                r"refusing connector \S+: connector %s .* did not say within "
+                                r"1.0 s whether it still lists it \(TIMEOUT_CallTimedOutOnClient"
+                                r"\).*clear it: (rtdis -i %s \S+:JointVel) -- then connect again"
+                                % (old, old))
+        command = line.group(1).split()
+        assert command[-1] == "%s:JointVel" % wrapper.path(), command
+        cleared = rtsupport.rtshell(*command, check=False)
+        assert cleared.returncode == 0, cleared
+        assert jv_w.get_connector_profiles() == []
+    unit_side = {p.connector_id for p in jv_r.get_connector_profiles()}
+    again = _rtcon("R:JointVel W:JointVel", wrapper, unit, rmrc)
+    assert again.returncode == 0, again
+    assert len(_wired(jv_r, jv_w)) == 1 and len(jv_r.get_connector_profiles()) == 1
+    print("\nrefused in %.2f s; after rtdis RMRC kept %d stale half (replaced by the next rtcon)"
+          % (took, len(unit_side)))
 
 
 def test_a_restarted_naming_service_gets_the_component_back(processes, client_orb, tmp_path):

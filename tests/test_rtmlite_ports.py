@@ -629,7 +629,11 @@ def test_dead_peer_port_is_disconnected_when_a_tool_looks(ports):
     code, _ = peer.ref.notify_connect(profile([peer.ref, inport.getPortRef()], PUSH, connector_id="c1"))
     assert code == RTC.RTC_OK and len(inport.getConnectorProfiles()) == 1
     deactivate(peer)
-    assert inport.getPortRef().get_port_profile().connector_profiles == []
+    # The check runs in the background (a profile call never waits for a peer): the
+    # connector is gone from one of the next answers.
+    port = inport.getPortRef()
+    rtsupport.wait_until(lambda: port.get_port_profile().connector_profiles == [], 5.0,
+                         interval=0.01, what="the dead peer's connector dropped")
     assert inport._active == ()
 
 
