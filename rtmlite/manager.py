@@ -22,7 +22,7 @@ import time
 from omniORB import CORBA
 from rtctree.rtc import RTC
 
-from rtmlite import naming, orb as _orb
+from rtmlite import naming, orb as _orb, portbase
 from rtmlite.managerconfig import (
     INHERITED_KEYS,
     LOG_LEVELS,
@@ -30,6 +30,7 @@ from rtmlite.managerconfig import (
     RTMLITE_VERSION,
     ConfigError,
     ManagerError,
+    client_call_timeout,
     load_config,
     orb_args,
     split_list,
@@ -43,6 +44,13 @@ log = logging.getLogger(__name__)
 _COMPONENT_ID_FIELDS = ["vendor", "category", "implementation_id", "language", "version"]
 _LOOP_TICK_S = 1.0
 _SIGNAL_WATCHDOG_S = 5.0
+# Shutdown bounds (s): each component's exit (deactivation, its connectors released in
+# parallel, portbase.SHUTDOWN_CALL_TIMEOUT each), each naming service call, the ORB.
+_EXIT_WAIT_S = 3.0
+_NAMING_SHUTDOWN_TIMEOUT_S = 1.0
+_HELPERS_WAIT_S = 0.2
+_ORB_SHUTDOWN_WAIT_S = 1.0
+_ORB_SHUTDOWN_BUSY_WAIT_S = 0.2
 
 
 def _without_unix_endpoints(args):
@@ -244,6 +252,8 @@ class Manager:
         except Exception:
             self._remove_log_handlers()
             raise
+        portbase.end_shutdown()
+        portbase.set_peer_call_timeout(client_call_timeout(self._config) or 10.0)
         self._update_interval = (float(self._config.getProperty("naming.update.interval"))
                                  if to_bool(self._config.getProperty("naming.update.enable")) else None)
         nameservers = (split_list(self._config.getProperty("corba.nameservers"), unique=True)
@@ -572,6 +582,13 @@ class Manager:
             handler.close()
         root.setLevel(self._root_level)
 
+    @staticmethod
+    def _exit_component(comp):
+        try:
+            comp.exit()
+        except Exception:
+            log.exception("exit() of %s raised", comp.getInstanceName())
+
     def _on_signal(self, signum, frame):
         if self._terminate.is_set():
             os._exit(128 + signum)        # a second signal: the user insists
@@ -608,11 +625,20 @@ class Manager:
                 return
             self._shut_down = True
         log.info("manager shutting down")
-        for comp in reversed(self.getComponents()):
-            try:
-                comp.exit()
-            except Exception:
-                log.exception("exit() of %s raised", comp.getInstanceName())
+        started = time.monotonic()
+        portbase.begin_shutdown()     # every peer call from now on is short
+        self._naming.set_call_timeout(_NAMING_SHUTDOWN_TIMEOUT_S)
+        exits = []
+        for comp in reversed(self.getComponents()):    # all at once: one bound for all
+            thread = threading.Thread(target=self._exit_component, args=(comp,), daemon=True,
+                                      name="rtmlite-exit-%s" % comp.getInstanceName())
+            thread.start()
+            exits.append(thread)
+        for thread in exits:
+            thread.join(max(0.0, started + _EXIT_WAIT_S - time.monotonic()))
+            if thread.is_alive():
+                log.warning("%s: exit() has not returned after %.1f s; shutting down without it",
+                            thread.name[len("rtmlite-exit-"):], _EXIT_WAIT_S)
         with self._lock:
             leftovers = list(self._components.values())
             self._components.clear()
@@ -620,10 +646,22 @@ class Manager:
             for path in record.names:
                 self._naming.unbind(path)
         self._naming.unbind_all()
+        # A helper thread of ours still inside a call to a peer (a disconnect notification
+        # begun before the shutdown, bounded by the ORB's call timeout) holds the ORB's
+        # shutdown until its call returns: the ORB is then left to finish in the
+        # background, and rtcd ends the process without interpreter teardown (rtcd.leave).
+        running = portbase.wait_helpers(_HELPERS_WAIT_S)
+        wait = _ORB_SHUTDOWN_WAIT_S
+        if running:
+            log.info("still in a call to a peer: %s; not waiting for it", ", ".join(running))
+            wait = _ORB_SHUTDOWN_BUSY_WAIT_S
         try:
-            _orb.shutdown()
+            if not _orb.shutdown(wait):
+                log.info("the ORB's shutdown goes on in the background (a call in progress)")
         except Exception:           # e.g. shutdown() called inside a CORBA call without runManager
             log.exception("ORB shutdown failed")
+        log.info("shutdown took %.2f s", time.monotonic() - started)
+        portbase.end_shutdown()
         if threading.current_thread() is threading.main_thread():
             for signum, handler in self._previous_handlers.items():
                 signal.signal(signum, handler)

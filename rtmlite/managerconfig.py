@@ -228,6 +228,21 @@ def unsupported_settings(config):
     return messages
 
 
+def client_call_timeout(config):
+    """The ORB's call timeout in seconds from corba.args (``-ORBclientCallTimeOutPeriod``,
+    milliseconds, OpenRTM's default 10000); None when not given or 0 (no limit)."""
+    args = shlex.split(config.getProperty("corba.args"))
+    value = None
+    for index, arg in enumerate(args):
+        if arg.lstrip("-") == "ORBclientCallTimeOutPeriod" and index + 1 < len(args):
+            value = args[index + 1]
+    try:
+        millis = int(value) if value is not None else 0
+    except ValueError:
+        return None
+    return millis / 1000.0 if millis > 0 else None
+
+
 def _is_orb_endpoint(endpoint):
     return any(endpoint.startswith(head) for head in
                ("giop:", "iiop://", "diop://", "uiop://", "ssliop://", "shmiop://", "htiop://",

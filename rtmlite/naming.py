@@ -73,12 +73,19 @@ class NameServer:
         self.address = address.strip()
         self._url = corbaloc(self.address)
         self._orb = orb
+        self.call_timeout = None    # seconds; None: the ORB's (set while shutting down)
 
     def _root(self):
-        root = self._orb.string_to_object(self._url)._narrow(CosNaming.NamingContext)
+        root = self._bounded(self._orb.string_to_object(self._url))
+        root = self._bounded(root._narrow(CosNaming.NamingContext))
         if root is None:
             raise NamingError("%s is not a naming service" % self.address)
         return root
+
+    def _bounded(self, objref):
+        if self.call_timeout and objref is not None:
+            omniORB.setClientCallTimeout(objref, max(1, int(self.call_timeout * 1000)))
+        return objref
 
     def _call(self, operation, *args):
         """operation(*args), once more after COMM_FAILURE: a restarted naming service first
@@ -166,6 +173,16 @@ class NamingManager:
                     server.unbind(path)
                 except NamingError as err:      # nothing to retry: the name is forgotten
                     log.warning("%s; the entry may be left behind there", err)
+
+    @property
+    def addresses(self):
+        """The naming services' ``host[:port]`` addresses, in corba.nameservers order."""
+        return [server.address for server in self._servers]
+
+    def set_call_timeout(self, seconds):
+        """Bound every later call to the naming services (the manager's shutdown)."""
+        for server in self._servers:
+            server.call_timeout = seconds
 
     def unbind_all(self):
         with self._lock:

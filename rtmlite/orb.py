@@ -56,14 +56,31 @@ def deactivate(servant):
         pass
 
 
-def shutdown():
-    """Destroy the ORB (idempotent)."""
+def shutdown(timeout=None):
+    """Destroy the ORB (idempotent). ``shutdown(True)`` waits for the calls the ORB is
+    serving; with a timeout (s) that wait is given up after it (the ORB is left to the
+    process's exit) and the result is False."""
     global _orb, _poa
     with _lock:
-        if _orb is not None:
-            try:
-                _orb.shutdown(True)
-                _orb.destroy()
-            finally:
-                _orb = None
-                _poa = None
+        the_orb, _orb, _poa = _orb, None, None
+    if the_orb is None:
+        return True
+    def destroy():
+        the_orb.shutdown(True)
+        the_orb.destroy()
+    if timeout is None:
+        destroy()
+        return True
+    outcome = []
+    def run():
+        try:
+            destroy()
+            outcome.append(None)
+        except Exception as err:    # raised in the caller's thread below
+            outcome.append(err)
+    thread = threading.Thread(target=run, daemon=True, name="rtmlite-orb-shutdown")
+    thread.start()
+    thread.join(timeout)
+    if outcome and outcome[0] is not None:
+        raise outcome[0]
+    return bool(outcome)

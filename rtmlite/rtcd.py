@@ -31,19 +31,26 @@ def main(argv=None):
     return 0
 
 
-def run():
-    """Console-script entry: main(), then leave without interpreter teardown.
+def leave(status):
+    """End the process with status, without interpreter teardown.
 
-    The manager has already exited every component, unbound the names and destroyed the
-    ORB; tearing down the interpreter after that can still make omniORB's C++ runtime
-    abort ("terminate called without an active exception") when a thread of its own is
-    being reaped, which would turn a clean shutdown into SIGABRT.
+    Called once the manager has exited every component, unbound the names and destroyed
+    the ORB. Tearing the interpreter down after that is not safe with omniORB: a Python
+    thread still inside an omniORB call (a notification to a peer that hangs, waiting for
+    its timeout) is ended by CPython, once finalisation has begun, with pthread_exit(); its
+    forced unwinding through omniORB's C++ frames reaches a noexcept frame and the
+    process aborts ("terminate called without an active exception", SIGABRT) instead of
+    exiting with status.
     """
-    status = main()
     logging.shutdown()
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
+
+
+def run(argv=None):
+    """Console-script entry: main(argv), then leave() without interpreter teardown."""
+    leave(main(argv))
 
 
 if __name__ == "__main__":

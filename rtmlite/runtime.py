@@ -10,6 +10,7 @@ import importlib.util
 import logging
 import os
 import sys
+import threading
 
 ENV_VAR = "RH_RTM_RUNTIME"
 CHOICES = ("embedded", "openrtm")
@@ -51,4 +52,7 @@ def run_standalone(module_init, argv=None):
     manager.setModuleInitProc(module_init)
     manager.activateManager()
     manager.runManager()
+    if NAME == "embedded" and threading.current_thread() is threading.main_thread():
+        from rtmlite import rtcd
+        rtcd.leave(0)       # as rtcd: no interpreter teardown with omniORB threads about
     return 0

@@ -270,7 +270,7 @@ def onActivated(self, ec_id):
     return _activated(self, ec_id)
 w.RH_HandCtrlWrapper.onActivated = onActivated
 from rtmlite import rtcd
-sys.exit(rtcd.main(["faulty-rtcd"] + sys.argv[1:]))
+rtcd.run(["faulty-rtcd"] + sys.argv[1:])
 """
 FAULT_WIDTH = -1234.5
 
@@ -301,17 +301,18 @@ def write_conf(directory, naming_address, type_name, rate=1000.0, params=None, e
 class Component:
     """One component process and its RTObject, EC and ports, seen from the test process.
 
-    The process is rtmlite's rtcd, or (``faulty``) the fault-injecting one, FAULTY_WRAPPER.
+    The process is rtmlite's rtcd, or (``faulty``) the fault-injecting one, FAULTY_WRAPPER,
+    or ``script`` (a component file run standalone, ``python X.py -f rtc.conf``).
     """
 
     def __init__(self, processes, directory, naming, type_name, rate=1000.0, params=None,
-                 extra=(), conf_name=None, faulty=False, env=None, wait=True):
+                 extra=(), conf_name=None, faulty=False, env=None, wait=True, script=None):
         self.type_name = type_name
         self.instance = type_name + "0"
         self.naming = naming
         self.conf = write_conf(directory, naming.address, type_name, rate, params, extra,
                                conf_name, by_name=faulty)
-        argv = faulty_wrapper_argv() if faulty else ("-m", "rtmlite.rtcd")
+        argv = faulty_wrapper_argv() if faulty else (script,) if script else ("-m", "rtmlite.rtcd")
         self.process = processes.start([sys.executable] + list(argv) + ["-f", self.conf],
                                        env=dict(EMBEDDED, **(env or {})), name=type_name)
         self.offset = 0
