@@ -8,7 +8,7 @@ The manager is the program's top, not library code, so it configures the root lo
 from the ``logger.*`` keys.
 
 Not implemented (README "not supported"): the RTM::Manager CORBA servant, master /
-slave managers, composite components, pre-connections and the listener hooks.
+slave managers, composite components and the listener hooks.
 """
 import importlib
 import importlib.util
@@ -19,8 +19,9 @@ import sys
 import threading
 import time
 
+import CosNaming
 from omniORB import CORBA
-from rtctree.rtc import RTC
+from rtctree.rtc import RTC, SDOPackage
 
 from rtmlite import naming, orb as _orb, portbase
 from rtmlite.managerconfig import (
@@ -145,6 +146,104 @@ def parse_component_args(comp_args):
         if eq and key.strip():
             conf.setProperty(key.strip(), value.strip())
     return comp_id, conf
+
+
+def parse_preconnect(line):
+    """One manager.components.preconnect entry (OpenRTM 1.1+): ``comp0.port0?port=comp1.port1
+    &port=comp2.port2&dataflow_type=push&interface_type=corba_cdr&subscription_type=flush``
+    -> (first port, [other ports], {connector property: value}). Keys ``port`` and
+    ``port<N>`` name ports; every other key is a connector property, ``dataport.``
+    prepended unless given; dataflow_type push and interface_type corba_cdr by default
+    (OpenRTM's Manager.initPreConnection). ValueError when there is no first port."""
+    head, _, query = str(line).strip().partition("?")
+    first = head.strip()
+    if not first:
+        raise ValueError("no port before '?' (want comp0.port0?port=comp1.port1&...)")
+    ports, settings = [], {}
+    for pair in query.split("&") if query else []:
+        if not pair.strip():
+            continue
+        key, _, value = pair.partition("=")
+        key, value = key.strip(), value.strip()
+        if not key:
+            continue
+        if key == "port" or (key.startswith("port") and key[4:].isdigit()):
+            if value:
+                ports.append(value)
+            continue
+        settings[key if key.startswith("dataport.") else "dataport." + key] = value
+    settings.setdefault("dataport.dataflow_type", "push")
+    settings.setdefault("dataport.interface_type", "corba_cdr")
+    return first, ports, settings
+
+
+def parse_component_path(name):
+    """(naming service address or "*", naming path of the component) of a component named
+    ``rtcname://host:port/context/Instance`` (OpenRTM 2.x; address ``*``: this manager's
+    naming services; context ``*``: searched) or ``/host:port/context/Instance.rtc``
+    (rtshell's form); (None, None) for a plain instance name."""
+    name = str(name).strip()
+    if name.startswith("rtcname") and "://" in name:
+        rest = name.split("://", 1)[1]
+        address, sep, path = rest.partition("/")
+        if not sep or not path or not address:
+            raise ManagerError("%s: want rtcname://host:port/context/Instance" % name)
+        return address, path + ".rtc"
+    if name.startswith("/"):
+        address, sep, path = name[1:].partition("/")
+        if not sep or not path or not path.endswith(".rtc"):
+            raise ManagerError("%s: want /host:port/context/Instance.rtc" % name)
+        return address, path
+    if "://" in name:
+        raise ManagerError("%s: only rtcname:// naming paths are supported" % name)
+    return None, None
+
+
+def split_port_spec(spec):
+    """(component, port profile name or rtshell port name) of a preconnect port: OpenRTM's
+    ``Instance.Port`` (the component is what comes before the last dot, the port the
+    profile name ``Instance.Port``), ``rtcname://…/Instance.Port`` likewise, rtshell's
+    ``/host:port/…/Instance.rtc:Port``."""
+    spec = str(spec).strip()
+    if spec.startswith("/"):
+        comp, sep, port = spec.rpartition(":")
+        if not sep or not port or not comp.endswith(".rtc"):
+            raise ValueError("%s: want /host:port/context/Instance.rtc:Port" % spec)
+        return comp, port
+    comp, dot, _ = spec.rpartition(".")
+    if not dot or not comp:
+        raise ValueError("%s: want Instance.Port" % spec)
+    return comp, spec.rsplit("/", 1)[-1]
+
+
+def _find_rtc(server, path):
+    """The object bound at path (``ctx/Name.rtc``); a first part ``*`` searches every
+    context of the naming service for ``Name.rtc``."""
+    head, sep, rest = path.partition("/")
+    if sep and head == "*":
+        return _search(server._root(), naming.to_name(rest), 0)
+    return server.resolve(path)
+
+
+def _search(context, name, depth):
+    """Depth-first search of the naming tree for the name (a list of NameComponents)."""
+    if depth > 8:
+        return None
+    try:
+        return context.resolve(name)
+    except CosNaming.NamingContext.NotFound:
+        pass
+    bindings, iterator = context.list(1000)
+    if iterator is not None:
+        iterator.destroy()
+    for binding in bindings:
+        if binding.binding_type == CosNaming.ncontext:
+            child = context.resolve(binding.binding_name)._narrow(CosNaming.NamingContext)
+            if child is not None:
+                found = _search(child, name, depth + 1)
+                if found is not None:
+                    return found
+    return None
 
 
 def _configure_logging(config):
@@ -288,7 +387,8 @@ class Manager:
 
     def activateManager(self):
         """Load manager.modules.preload, run the init proc, create manager.components.precreate,
-        activate manager.components.preactivation. Failures are logged (as OpenRTM does)."""
+        make manager.components.preconnect, activate manager.components.preactivation
+        (OpenRTM's order). Failures are logged, per item (as OpenRTM does)."""
         for module in split_list(self._config.getProperty("manager.modules.preload")):
             self._load(module, None, direct=True)
         if self._init_proc is not None:
@@ -296,6 +396,8 @@ class Manager:
         for comp_args in split_list(self._config.getProperty("manager.components.precreate")):
             if self.createComponent(comp_args) is None:
                 log.error("manager.components.precreate: %s was not created", comp_args)
+        for line in split_list(self._config.getProperty("manager.components.preconnect")):
+            self._preconnect(line)
         for name in split_list(self._config.getProperty("manager.components.preactivation")):
             self._activate(name)
         return True
@@ -547,16 +649,104 @@ class Manager:
                 module, self._config.getProperty("manager.modules.load_path")))
         return None
 
+    # ---- preconnect / preactivation ------------------------------------------------------
+    def _component_ref(self, name):
+        """The RTObject of a hosted component (its instance name) or of one named by naming
+        path (parse_component_path); ManagerError saying why not."""
+        address, path = parse_component_path(name)
+        if path is None:
+            comp = self.getComponent(name)
+            if comp is None:
+                raise ManagerError("no component %s in this manager" % name)
+            return comp.getObjRef()
+        servers = [naming.NameServer(self._orb, a)
+                   for a in ([address] if address != "*" else self._naming.addresses)]
+        for server in servers:
+            server.call_timeout = portbase.peer_call_timeout()
+            try:
+                found = _find_rtc(server, path)
+            except (naming.NamingError, CORBA.Exception, ValueError) as err:
+                log.debug("%s at %s: %s", name, server.address, err)
+                continue
+            if found is not None:
+                rtc = found._narrow(RTC.RTObject)
+                if rtc is not None:
+                    portbase.set_call_timeout(rtc, portbase.peer_call_timeout())
+                    return rtc
+        raise ManagerError("%s is not bound at %s" % (
+            name, address if address != "*" else
+            ", ".join(s.address for s in servers) or "any naming service (none configured)"))
+
+    def _port_ref(self, spec):
+        """The PortService named by a preconnect port: ``Instance.Port``,
+        ``rtcname://host:port/context/Instance.Port`` or ``/host:port/context/Instance.rtc:Port``."""
+        comp_name, port_name = split_port_spec(spec)
+        rtc = self._component_ref(comp_name)
+        instance = None
+        for port in rtc.get_ports():
+            portbase.set_call_timeout(port, portbase.peer_call_timeout())
+            name = port.get_port_profile().name
+            if name == port_name:
+                return port
+            if "." not in port_name:     # the rtshell form names the port alone
+                if instance is None:
+                    instance = rtc.get_component_profile().instance_name
+                if name == "%s.%s" % (instance, port_name):
+                    return port
+        raise ManagerError("%s has no port %s" % (comp_name, port_name))
+
+    def _preconnect(self, line):
+        """One manager.components.preconnect entry: every connection it names, or none."""
+        try:
+            first, targets, settings = parse_preconnect(line)
+            port0 = self._port_ref(first)
+            others = [self._port_ref(target) for target in targets]
+        except (ManagerError, ValueError, CORBA.Exception) as err:
+            log.error("manager.components.preconnect: %s: %s; not connected", line,
+                      getattr(err, "args", [None])[0] if not isinstance(err, CORBA.Exception)
+                      else portbase._describe(err))
+            return False
+        props = [SDOPackage.NameValue(key, CORBA.Any(CORBA.TC_string, value))
+                 for key, value in settings.items()]
+        made = []
+        for other in others or [None]:
+            ports = [port0] if other is None else [port0, other]
+            profile = RTC.ConnectorProfile(line, "", ports, list(props))
+            try:
+                code, profile = port0.connect(profile)
+                why = None if code == RTC.RTC_OK else str(code)
+            except CORBA.Exception as err:
+                why = portbase._describe(err)
+            if why is not None:
+                log.error("manager.components.preconnect: %s: connecting %s failed (%s); "
+                          "%s", line, "the ports" if other is not None else first, why,
+                          "undoing the %d made for this entry" % len(made) if made else
+                          "not connected")
+                for connector_id in made:
+                    try:
+                        port0.disconnect(connector_id)
+                    except CORBA.Exception as err:
+                        log.warning("manager.components.preconnect: undoing connector %s: %s",
+                                    connector_id, portbase._describe(err))
+                return False
+            made.append(profile.connector_id)
+        log.info("manager.components.preconnect: %s: connected (%s)", line, ", ".join(made))
+        return True
+
     def _activate(self, name):
-        comp = self.getComponent(name)
-        if comp is None:
-            log.error("manager.components.preactivation: no component %s", name)
+        """One manager.components.preactivation entry: a hosted component or a naming path."""
+        try:
+            objref = self._component_ref(name)
+            contexts = objref.get_owned_contexts()
+            ret = contexts[0].activate_component(objref) if contexts else None
+        except (ManagerError, CORBA.Exception) as err:
+            log.error("manager.components.preactivation: %s: %s", name,
+                      err if isinstance(err, ManagerError) else portbase._describe(err))
             return
-        objref = comp.getObjRef()
-        contexts = objref.get_owned_contexts()
-        ret = contexts[0].activate_component(objref) if contexts else None
         if ret != RTC.RTC_OK:
             log.error("manager.components.preactivation: activating %s failed (%s)", name, ret)
+        else:
+            log.info("manager.components.preactivation: %s activated", name)
 
     def _discard(self, record):
         """Finalise a component whose creation failed (OpenRTM calls exit() on it)."""

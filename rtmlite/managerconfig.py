@@ -62,7 +62,6 @@ INHERITED_KEYS = [
 
 # Keys whose OpenRTM behaviour this runtime does not have: set explicitly, they are reported.
 UNSUPPORTED_KEYS = {
-    "manager.components.preconnect": "pre-connections are not implemented; connect with rtcon",
     "manager.preload.modules": "manager preload modules are not implemented",
     "manager.local_service.modules": "local services are not implemented",
     "logger.plugins": "logger plugins are not implemented",

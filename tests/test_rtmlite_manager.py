@@ -9,7 +9,7 @@ from rtctree.rtc import RTC, SDOPackage__POA
 import rtsupport
 from rtmlite import manager as mgr_mod, managerconfig, naming, orb as rtorb
 from rtmlite.manager import Manager
-from rtmlite.managerconfig import ConfigError
+from rtmlite.managerconfig import ConfigError, ManagerError
 from rtmlite.properties import Properties
 
 # ---- pure helpers ---------------------------------------------------------------
@@ -108,10 +108,12 @@ def test_unsupported_settings_are_reported():
     config = Properties()
     for key, value in managerconfig.DEFAULT_CONFIG:
         config.setDefault(key, value)
-    config.setProperty("manager.components.preconnect", "A0.out:B0.in")
+    config.setProperty("manager.local_service.modules", "X.py")
     config.setProperty("manager.is_master", "YES")
+    config.setProperty("manager.components.preconnect", "A0.out?port=B0.in")   # supported
     messages = managerconfig.unsupported_settings(config)
-    assert any("preconnect" in m for m in messages) and any("is_master" in m for m in messages)
+    assert any("local_service" in m for m in messages) and any("is_master" in m for m in messages)
+    assert not any("preconnect" in m for m in messages)
 
 
 @pytest.mark.parametrize("endpoints,expected", [
@@ -453,3 +455,29 @@ def test_public_api_fails_loudly_outside_the_subset():
     data = RTC.TimedDoubleSeq(RTC.Time(0, 0), [])
     rtmlite.setTimestamp(data)
     assert data.tm.sec > 0 and 0 <= data.tm.nsec < 1_000_000_000
+
+
+def test_preconnect_entries_parse_as_openrtm_reads_them():
+    from rtmlite.manager import parse_component_path, parse_preconnect, split_port_spec
+    first, ports, settings = parse_preconnect(
+        "c0.out?port=c1.in&port1=rtcname://h:2809/x.host_cxt/c2.in&subscription_type=new"
+        "&dataport.buffer.length=4&&")
+    assert first == "c0.out" and ports == ["c1.in", "rtcname://h:2809/x.host_cxt/c2.in"]
+    assert settings == {"dataport.subscription_type": "new", "dataport.buffer.length": "4",
+                        "dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr"}
+    assert parse_preconnect("c0.out")[1:] == ([], {"dataport.dataflow_type": "push",
+                                                   "dataport.interface_type": "corba_cdr"})
+    with pytest.raises(ValueError):
+        parse_preconnect("?port=c1.in")
+    assert split_port_spec("c0.out") == ("c0", "c0.out")
+    assert split_port_spec("rtcname://127.0.0.1:2809/x.host_cxt/c2.in") == (
+        "rtcname://127.0.0.1:2809/x.host_cxt/c2", "c2.in")
+    assert split_port_spec("/127.0.0.1:2809/x.host_cxt/c2.rtc:in") == (
+        "/127.0.0.1:2809/x.host_cxt/c2.rtc", "in")
+    assert parse_component_path("c0") == (None, None)
+    assert parse_component_path("rtcname://h:2809/x.host_cxt/c2") == ("h:2809", "x.host_cxt/c2.rtc")
+    assert parse_component_path("rtcname://*/*/c2") == ("*", "*/c2.rtc")
+    assert parse_component_path("/h:2809/c2.rtc") == ("h:2809", "c2.rtc")
+    for bad in ("rtcloc://h:2809/c2", "rtcname://h:2809", "/h:2809/c2"):
+        with pytest.raises(ManagerError):
+            parse_component_path(bad)
