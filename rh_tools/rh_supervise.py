@@ -2,13 +2,20 @@
 
     rh-supervise [--interval S] [--no-start] PROFILE.xml
 
-Waits until every component of the profile answers, restores it (``rtresurrect``: its
+Waits until every component of the profile answers, drops the stale halves between the
+profile's port pairs (a connector one port lists and the other does not: a peer
+restarted, or a disconnect notification lost in a hang or a link outage; OpenRTM refuses
+a new connection next to one), then restores the profile (``rtresurrect``: its
 connectors and configuration) and activates it (``rtstart``) -- unless ``--no-start``,
 for a system already up. Then, every ``--interval`` seconds, looks at each connector of
 the profile on both of its ports; when it is gone from either (a peer restarted, a link
 outage made a port drop it, OpenRTM's rule for a failed call), the half still
-registered is disconnected and the connector is made again as soon as both ports
-answer. Every such action is logged.
+registered is dropped and the connector is made again as soon as both ports answer.
+Every such action is logged.
+
+A half is dropped with ``notify_disconnect`` on the port that holds it: that removes it
+there on OpenRTM too, whose ``disconnect`` would ask the first port of the connector,
+which may be the peer that no longer knows it.
 
 It never activates, deactivates, configures or commands anything after the start: a
 restarted component is wired again and left as its process started it (logged, so that
@@ -173,15 +180,33 @@ class Supervisor:
                 log.info("%s: connected", link)
             link.wired = True
             return
-        for port, stale in ((out, on_source - on_target), (into, on_target - on_source)):
-            for connector_id in stale:
-                log.info("%s: disconnecting the half left of connector %s", link, connector_id)
-                try:
-                    port.disconnect(connector_id)
-                except CORBA.Exception as err:
-                    log.warning("%s: disconnect %s: %s", link, connector_id,
-                                describe(err))
+        self.drop_halves(link, out, into, on_source, on_target)
         self.connect(link, out, into)
+
+    def drop_halves(self, link, out, into, on_source, on_target):
+        """Drop the connectors between out and into that only one of them lists."""
+        for port, stale in ((out, on_source - on_target), (into, on_target - on_source)):
+            for connector_id in sorted(stale):
+                log.info("%s: dropping the half left of connector %s", link, connector_id)
+                try:
+                    port.notify_disconnect(connector_id)
+                except CORBA.Exception as err:
+                    log.warning("%s: dropping %s: %s", link, connector_id, describe(err))
+
+    def clear_stale_halves(self):
+        """Before rtresurrect: the stale halves of every port pair of the profile (a
+        component that does not answer is left for the rounds after the start)."""
+        for link in self.links:
+            source = self.components.ports(link.source_path)
+            target = self.components.ports(link.target_path)
+            if source is None or target is None:
+                continue
+            out, into = source.get(link.source_port), target.get(link.target_port)
+            if out is None or into is None:
+                continue
+            on_source, on_target = _holds(out, into), _holds(into, out)
+            if on_source is not None and on_target is not None:
+                self.drop_halves(link, out, into, on_source, on_target)
 
     def connect(self, link, out, into):
         props = [SDOPackage.NameValue(k, CORBA.Any(CORBA.TC_string, v))
@@ -265,6 +290,7 @@ def run(argv=None):
     try:
         if not args.no_start and supervisor.wait_for_components(paths.values(),
                                                                 STARTUP_TIMEOUT):
+            supervisor.clear_stale_halves()
             rtshell("rtresurrect", args.profile)
             rtshell("rtstart", args.profile)
         log.info("keeping %d connectors of %s wired", len(links), args.profile)

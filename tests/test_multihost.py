@@ -395,12 +395,34 @@ class TestOneSystem:
         assert wired.gripper("c", "mode").stdout.split()[0] == str(int(codes.Mode.STANDBY))
 
     def test_link_outage_without_supervisor_leaves_the_system_unwired(self, wired):
-        """OpenRTM's rule: a failed push drops the connector; nothing puts it back. (The
-        last test of the wired system: it leaves it unwired.)"""
+        """OpenRTM's rule: a failed push drops the connector; nothing puts it back."""
         record, t_cut, t_back = _cut_mid_motion(wired, 2)
         _settle(3)
         _check_stopped_and_still(wired, record, t_cut, t_back)
         assert not wired.wired(), wired.connectors()
+
+    def test_after_the_outage_the_operators_rtcon_lines_wire_it_again(self, wired):
+        """Issue 20: the outage above can leave a half on a port whose disconnect
+        notification was lost (the wrapper's ThPos kept one, and ``rtcon U:ThPos W:ThPos``
+        from C was refused). The operator re-runs rtcon from C for each connection that is
+        gone: a port holding a dead half asks its peer, drops it and accepts; then close
+        and open complete. (The last test of the wired system.)"""
+        halves = {link: (src, dst) for link, (src, dst) in wired.connectors().items()
+                  if not set(src) & set(dst)}
+        print("after the outage: %s" % ", ".join(
+            "%s (%d+%d halves)" % (link, len(src), len(dst)) for link, (src, dst) in
+            sorted(halves.items())))
+        for names in ("%s.ThPos>%s.ThPos" % (UNIT, WRAPPER),
+                      "%s.JointGripVel>%s.JointGripVel" % (WRAPPER, UNIT)):
+            assert names in halves, wired.connectors()      # the issue's two lines are needed
+        for src, sport, dst, dport in rhsystem.LINKS:
+            if "%s.%s>%s.%s" % (src, sport, dst, dport) in halves:
+                wired.rtshell("c", "rtcon", wired.path(src, sport), wired.path(dst, dport))
+        assert wired.wired(), wired.connectors()
+        assert all(len(src) == 1 and len(dst) == 1 for src, dst in wired.connectors().values())
+        for command, ended in (("close", "CLOSED"), ("open", "OPEN")):
+            result = wired.gripper("c", command, "--wait")
+            assert result.returncode == 0 and ended in result.stdout, result
 
 
 @pytest.mark.parametrize("seconds", [2, 10])
