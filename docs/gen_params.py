@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Regenerate what is derived from rh_parameters.PARAMETERS: the committed
-RH_HandCtrlWrapper.conf and the configuration table of README.md (between its
+RH_HandCtrlWrapper.conf and the configuration table of docs/reference.md (between its
 ``<!-- parameters -->`` markers). ``--check`` only reports differences (exit 1).
 
     python docs/gen_params.py [--check]
@@ -16,13 +16,13 @@ def targets():
     """{path: new text}."""
     sys.path.insert(0, REPO)
     import rh_parameters as params
-    readme_path = os.path.join(REPO, "README.md")
+    readme_path = os.path.join(REPO, "docs", "reference.md")
     with open(readme_path, encoding="utf-8") as f:
         readme = f.read()
     head, begin, rest = readme.partition(BEGIN)
     _, end, tail = rest.partition(END)
     if not (begin and end):
-        raise SystemExit("README.md lacks the %s ... %s markers" % (BEGIN, END))
+        raise SystemExit("docs/reference.md lacks the %s ... %s markers" % (BEGIN, END))
     return {os.path.join(REPO, "RH_HandCtrlWrapper.conf"): params.conf_text(),
             readme_path: head + BEGIN + "\n" + params.markdown_table() + END + tail}
 

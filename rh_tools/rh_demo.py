@@ -235,7 +235,7 @@ def main(argv=None):
     return command_main(_main, argv)
 
 
-def _main(argv):
+def build_parser():
     parser = argparse.ArgumentParser(prog="rh-demo", description=__doc__.split("\n\n")[0],
                                      epilog=EXIT.sentence())
     parser.add_argument("--out", default=os.path.join("out", "demo"),
@@ -247,6 +247,11 @@ def _main(argv):
                         "local address of the route to it)")
     parser.add_argument("--object-width", type=float, default=0.03, metavar="M",
                         help="width of the simulated object [m] (default %(default)s)")
+    return parser
+
+
+def _main(argv):
+    parser = build_parser()
     args = parser.parse_args(argv)
     if importlib.util.find_spec("matplotlib") is None:   # before the run, not after it
         parser.error("run.png needs matplotlib: pip install 'rh-handctrlwrapper[demo]' "

@@ -138,8 +138,8 @@ def test_a_killed_watcher_is_dropped_by_the_component(orb, whole):
                          what="the component dropping the dead connector")
 
 
-def test_readme_example_gets_the_reference_through_the_service_port(orb, whole):
-    with open(os.path.join(rtsupport.REPO, "README.md"), encoding="utf-8") as f:
+def test_reference_example_gets_the_reference_through_the_service_port(orb, whole):
+    with open(os.path.join(rtsupport.REPO, "docs", "reference.md"), encoding="utf-8") as f:
         readme = f.read()
     example = readme.split("<!-- example: omniORBpy -->", 1)[1].split("```python", 1)[1]
     example = example.split("```", 1)[0]

@@ -1,7 +1,7 @@
 """RH_HandCtrlWrapper, the component class, without CORBA: its spec, the configuration
 rules (a bad or conflicting value refused, the layout waiting for the next activation),
 rtmlite's validator hook refusing a value over a bound at once and the apply point where
-OpenRTM sets it (issue 10), and what leaving the active state writes.
+OpenRTM sets it, and what leaving the active state writes.
 
 The parameters and the data path on their own: tests/pure/test_parameters.py and
 tests/pure/test_data_path.py."""

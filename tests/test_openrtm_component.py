@@ -112,7 +112,7 @@ def test_rtconf_grip_vel_changes_the_speed_and_a_bad_value_is_refused(orb, mixed
         rtsupport.wait_until(lambda: "configuration refused, grip_vel=0.02 stays in force: "
                              "grip_vel: 'fast' refused" in mixed.wrapper.output(),
                              what="the refusal in the log")
-        # so is a speed over the unit's limit (issue 10: 1e308 made a close jump)
+        # so is a speed over the unit's limit (1e308 would make a close jump)
         rtsupport.rtshell("rtconf", path, "set", "grip_vel", "1e308")
         rtsupport.wait_until(lambda: "configuration refused, grip_vel=0.02 stays in force: "
                              "grip_vel: 1e+308 m/s is above the gripper speed limit of "

@@ -1,4 +1,4 @@
-"""Absurd speeds on the running system (issue 10): RH_HandCtrlWrapper and the simulated
+"""Absurd speeds on the running system: RH_HandCtrlWrapper and the simulated
 unit in rtcd processes of their own, wired to each other; ``rtconf set`` of grip_vel and
 hold_vel values over the speed limit or over grip_vel is refused, and a close afterwards
 never puts more than the grip_vel in force on the wire. JointGripVel is recorded by a tap

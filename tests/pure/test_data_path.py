@@ -1,6 +1,6 @@
 """rh_data_path without CORBA: ThPos/JointVel samples -> Th, JointGripVel, GripperStatus
 around a real GripperLogic; bad samples dropped, counted and warned about (rate-limited);
-the last line of defence on the gripper velocity sent (issue 10)."""
+the last line of defence on the gripper velocity sent."""
 import logging
 import math
 

@@ -1,6 +1,6 @@
 """rh_parameters: the parameter table and what is derived from it (the .conf file, the
 README table), parsing and the configuration rules, and the bounds of every parameter
-(issue 10: grip_vel and hold_vel at most the unit's gripper speed limit)."""
+(grip_vel and hold_vel at most the unit's gripper speed limit)."""
 import os
 import re
 
@@ -33,8 +33,8 @@ def test_committed_conf_file_is_the_generated_one():
         assert f.read() == params.conf_text(), "run: python docs/gen_params.py"
 
 
-def test_readme_table_is_the_generated_one():
-    with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
+def test_reference_table_is_the_generated_one():
+    with open(os.path.join(REPO, "docs", "reference.md"), encoding="utf-8") as f:
         assert params.markdown_table() in f.read(), "run: python docs/gen_params.py"
 
 
