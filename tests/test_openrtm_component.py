@@ -24,10 +24,10 @@ import pytest
 
 import rtsupport
 from openrtm_mixed import LAUNCHERS, OPENRTM_PYTHON, env_for, opt_in_marks, start_mixed, stop_mixed
-from rh_tools import rh_gripper
+from rh_tools import rh_gripper as gripper_tool
 from system_probes import WRAPPER, connectors, grip_vel_speeds
 
-EXIT = rh_gripper.EXIT
+EXIT = gripper_tool.EXIT
 TYPE_PREFIX = "RH_HandCtrlWrapper"
 pytestmark = opt_in_marks()
 

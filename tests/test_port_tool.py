@@ -22,10 +22,10 @@ from rh_client.naming import Naming
 from rh_client.ports import Samples, Tap, find_port, nv_dict
 from rh_lab import system as rhsystem
 from rh_lab.processes import omninames_binary
-from rh_tools import rh_port
+from rh_tools import rh_port as port_tool
 
 WRAPPER, UNIT = rhsystem.WRAPPER, rhsystem.UNIT
-EXIT = rh_port.EXIT
+EXIT = port_tool.EXIT
 CATIOR = os.path.join(os.path.dirname(omninames_binary()), "catior")
 TYPED = os.path.join(rtsupport.REPO, "tests", "components", "Typed.py")
 ANGLES = ["0.125", "-0.25", "0.375", "-0.5", "0.625", "-0.75"]
@@ -112,9 +112,9 @@ def read_csv(path):
 
 
 def in_process(orb, *args):
-    """rh_port.main in this process: (exit status, stdout)."""
+    """rh-port's main in this process: (exit status, stdout)."""
     out = io.StringIO()
-    status = rh_port.main([str(a) for a in args], orb=orb, out=out)
+    status = port_tool.main([str(a) for a in args], orb=orb, out=out)
     return status, out.getvalue()
 
 
