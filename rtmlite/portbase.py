@@ -374,13 +374,26 @@ class PortBase(RTC__POA.PortService):
         self.drop_local(stored.connector_id)
         return RTC.RTC_OK
 
+    def _id_free(self, cp):
+        """Whether cp's id is free here: unknown, or (rtresurrect reuses the saved ids) held
+        by a stale half of ours that its peers no longer list, which is then dropped."""
+        with self._lock:
+            known = self._profiles.get(cp.connector_id)
+        if known is None:
+            return True
+        peers = [p for p in known.ports if p is not None and not self._is_own(p)]
+        if peers and self._replace_stale(known, peers, cp, "id") == RTC.RTC_OK:
+            return True
+        _log.error("port %s: connector id %s already exists", self._profile_name,
+                   cp.connector_id)
+        return False
+
     def _clear_command(self, connector_id):
         """The rtshell line that disconnects connector_id from this port."""
         paths = self.rtshell_paths() if self.rtshell_paths is not None else []
         port = self._name
-        if not paths:
-            return "rtdis -i %s <this component's path>:%s" % (connector_id, port)
-        return " or ".join("rtdis -i %s %s:%s" % (connector_id, path, port) for path in paths[:1])
+        path = paths[0] if paths else "<this component's path>"
+        return "rtdis -i %s %s:%s" % (connector_id, path, port)
 
     def drop_local(self, connector_id):
         """Remove this port's half of a connector without calling any peer."""
@@ -503,15 +516,8 @@ class PortBase(RTC__POA.PortService):
     def connect(self, cp):
         if not cp.connector_id:
             cp.connector_id = str(uuid.uuid4())
-        else:
-            with self._lock:
-                known = self._profiles.get(cp.connector_id)
-            if known is not None:
-                peers = [p for p in known.ports if p is not None and not self._is_own(p)]
-                if not peers or self._replace_stale(known, peers, cp, "id") != RTC.RTC_OK:
-                    _log.error("port %s: connector id %s already exists", self._profile_name,
-                               cp.connector_id)
-                    return RTC.PRECONDITION_NOT_MET, cp
+        elif not self._id_free(cp):
+            return RTC.PRECONDITION_NOT_MET, cp
         if not cp.ports:
             return RTC.BAD_PARAMETER, cp
         self._prepare_connect(cp)
@@ -537,16 +543,8 @@ class PortBase(RTC__POA.PortService):
             _log.error("port %s: not in the port list of connector %s", self._profile_name,
                        cp.connector_id)
             return RTC.BAD_PARAMETER, cp
-        with self._lock:
-            known = self._profiles.get(cp.connector_id)
-        if known is not None:
-            # The same id again (rtresurrect reuses the saved ids): ours is a stale half
-            # when its peers no longer list it.
-            peers = [p for p in known.ports if p is not None and not self._is_own(p)]
-            if not peers or self._replace_stale(known, peers, cp, "id") != RTC.RTC_OK:
-                _log.error("port %s: connector id %s already exists", self._profile_name,
-                           cp.connector_id)
-                return RTC.PRECONDITION_NOT_MET, cp
+        if not self._id_free(cp):
+            return RTC.PRECONDITION_NOT_MET, cp
         code = self._check_connect(cp)
         if code != RTC.RTC_OK:
             return code, cp
