@@ -53,8 +53,6 @@ class Gripper:
         try:
             self.connection, obj = connect_service(orb, service_port, SERVICE_TYPE,
                                                    instance, name="rh_gripper")
-        except NotActiveError:
-            raise
         except ConnectError as err:
             raise NotFoundError("%s: %s" % (port, err)) from None
         self.service = obj._narrow(_GlobalIDL.com_tool_ctrl) if obj is not None else None
