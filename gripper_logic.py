@@ -66,7 +66,8 @@ import math
 import numbers
 import threading
 import types
-from typing import NamedTuple
+from collections.abc import Callable, Mapping
+from typing import Generic, NamedTuple, TypeVar
 
 __all__ = [
     "ERROR",
@@ -81,6 +82,8 @@ __all__ = [
     "Mode",
     "Reason",
     "Result",
+    "Rule",
+    "RULES",
 ]
 
 ERROR = -1
@@ -190,8 +193,8 @@ class GripperConfig:
         """Return a copy with every value a float, or raise ConfigError naming the field.
 
         Besides the per-field checks, a configuration is refused when the machine could
-        not do its job with it: open and closed bands overlapping, a free motion slow
-        enough to look like a stall, or a timeout shorter than a full stroke.
+        not do its job with it (:data:`RULES`): open and closed bands overlapping, a free
+        motion slow enough to look like a stall, or a timeout shorter than a full stroke.
         """
         values = {f.name: _number(f.name, getattr(self, f.name)) for f in dataclasses.fields(self)}
         for name in ("max_width_limit", "max_width", "grip_vel", "tolerance",
@@ -202,23 +205,55 @@ class GripperConfig:
             if values[name] < 0.0:
                 raise ConfigError(name, f"must be >= 0 (got {values[name]!r})")
         cfg = GripperConfig(**values)
-        if cfg.max_width > cfg.max_width_limit:
-            raise ConfigError("max_width", f"{cfg.max_width!r} exceeds the hardware's "
-                                           f"stroke max_width_limit={cfg.max_width_limit!r}")
-        if cfg.tolerance >= cfg.max_width / 2.0:
-            raise ConfigError("tolerance", f"{cfg.tolerance!r} must be below half of "
-                                           f"max_width={cfg.max_width!r}")
-        if cfg.hold_vel > cfg.grip_vel:
-            raise ConfigError("hold_vel", f"{cfg.hold_vel!r} exceeds grip_vel={cfg.grip_vel!r}")
-        if cfg.grip_vel * cfg.stall_time < STALL_MARGIN * cfg.stall_distance:
-            raise ConfigError("stall_distance", f"{cfg.stall_distance!r} is more than 1/"
-                                                f"{STALL_MARGIN:g} of grip_vel * stall_time; "
-                                                "a free motion would look like a stall")
-        if cfg.effective_timeout() < cfg.max_width / cfg.grip_vel:
-            raise ConfigError("motion_timeout", f"{cfg.motion_timeout!r} s is shorter than a "
-                                                f"full stroke (max_width / grip_vel = "
-                                                f"{cfg.max_width / cfg.grip_vel:g} s)")
+        for rule in RULES:
+            if not rule.holds(cfg):
+                raise ConfigError(rule.names, rule.problem(cfg))
         return cfg
+
+
+Subject = TypeVar("Subject")
+
+
+@dataclasses.dataclass(frozen=True)
+class Rule(Generic[Subject]):
+    """A bound between parameters, and its description in one object.
+
+    ``holds(subject)`` says whether the configuration keeps the bound; when it does not,
+    the configuration is refused naming ``names`` (the parameter a breach is blamed on),
+    for the reason ``problem(subject)``. ``reads`` says, for each parameter the rule bounds,
+    how that parameter reads the bound (the docs show these texts).
+    """
+
+    names: str
+    reads: Mapping[str, str]
+    holds: Callable[[Subject], bool]
+    problem: Callable[[Subject], str]
+
+
+RULES: tuple[Rule[GripperConfig], ...] = (
+    Rule("max_width", {"max_width": "<= max_width_limit"},
+         lambda c: c.max_width <= c.max_width_limit,
+         lambda c: f"{c.max_width!r} exceeds the hardware's stroke "
+                   f"max_width_limit={c.max_width_limit!r}"),
+    Rule("tolerance", {"tolerance": "< max_width / 2"},
+         lambda c: c.tolerance < c.max_width / 2.0,
+         lambda c: f"{c.tolerance!r} must be below half of max_width={c.max_width!r}"),
+    Rule("hold_vel", {"hold_vel": "<= grip_vel"},
+         lambda c: c.hold_vel <= c.grip_vel,
+         lambda c: f"{c.hold_vel!r} exceeds grip_vel={c.grip_vel!r}"),
+    Rule("stall_distance", {"stall_distance": f"<= grip_vel * stall_time / {STALL_MARGIN:g}",
+                            "grip_vel": f">= {STALL_MARGIN:g} * stall_distance / stall_time"},
+         lambda c: c.grip_vel * c.stall_time >= STALL_MARGIN * c.stall_distance,
+         lambda c: f"{c.stall_distance!r} is more than 1/{STALL_MARGIN:g} of grip_vel * "
+                   "stall_time; a free motion would look like a stall"),
+    Rule("motion_timeout",
+         {"motion_timeout": "0 or >= a full stroke's time (max_width / grip_vel)"},
+         lambda c: c.effective_timeout() >= c.max_width / c.grip_vel,
+         lambda c: f"{c.motion_timeout!r} s is shorter than a full stroke (max_width / "
+                   f"grip_vel = {c.max_width / c.grip_vel:g} s)"),
+)
+"""The bounds between GripperConfig's fields, in the order validated() checks them (the
+first one broken is the one named); the per-field ones (> 0, >= 0, finite) come first."""
 
 
 def _number(name: str, value: object) -> float:
