@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import gripper_logic as gl
 import rh_hardware as rh
@@ -35,80 +35,191 @@ def _real(text: str) -> float:
     return value
 
 
-def _ranged(zero_allowed: bool, upper: float | None = None,
-            why: str = "") -> Callable[[str], float]:
-    """A parser of a finite number > 0 (>= 0 when ``zero_allowed``), at most ``upper``."""
-    def parse(text: str) -> float:
-        value = _real(text)
-        if zero_allowed and value < 0.0:
-            raise ValueError("must be >= 0")
-        if not zero_allowed and value <= 0.0:
-            raise ValueError("must be > 0")
-        if upper is not None and value > upper:
-            raise ValueError("must be <= %g %s" % (upper, why))
+@dataclasses.dataclass(frozen=True)
+class Range:
+    """The rule of a number: finite, above ``lower`` (or at it, when ``lower_included``),
+    at most ``upper`` when given (``why`` follows its value in a refusal: what it is), a
+    whole number when ``integer``. Called with the configuration string: the value, or
+    ValueError naming the bound it breaks."""
+
+    lower: float = 0.0
+    lower_included: bool = False
+    upper: float | None = None
+    why: str = ""
+    integer: bool = False
+
+    @property
+    def constraint(self) -> str:
+        """The bounds in RTSystemEditor's ``__constraints__`` syntax, e.g. ``0<x<=3600``."""
+        text = "%g%sx" % (self.lower, "<=" if self.lower_included else "<")
+        return text if self.upper is None else "%s<=%g" % (text, self.upper)
+
+    def __call__(self, text: str) -> float:
+        value = int(text) if self.integer else _real(text)
+        if self.lower_included and value < self.lower:
+            raise ValueError("must be >= %g" % self.lower)
+        if not self.lower_included and value <= self.lower:
+            raise ValueError("must be > %g" % self.lower)
+        if self.upper is not None and value > self.upper:
+            raise ValueError(("must be <= %g " % self.upper + self.why).rstrip())
         return value
-    return parse
 
 
-_positive = _ranged(False)
-_non_negative = _ranged(True)
-_seconds = _ranged(False, MAX_SECONDS, "s (an hour)")
-_seconds_or_zero = _ranged(True, MAX_SECONDS, "s (an hour)")
-_status_rate = _ranged(False, EC_RATE_HZ, "Hz (the execution context's rate)")
+@dataclasses.dataclass(frozen=True)
+class Choice:
+    """The rule of a word: one of ``options``, made into the value by ``convert``; or, when
+    ``many``, a comma list of them (a frozenset; "none" or nothing for none). A refusal
+    calls the word ``what``."""
+
+    what: str
+    options: tuple[str, ...]
+    many: bool = False
+    convert: Callable[[str], object] = str
+
+    @property
+    def constraint(self) -> str:
+        """The options in RTSystemEditor's ``__constraints__`` syntax, e.g. ``(m,mm)``."""
+        return "(%s)" % ",".join(self.options)
+
+    def __call__(self, text: str) -> object:
+        if not self.many:
+            if text not in self.options:
+                raise ValueError("unknown %s %r; expected %s" % (
+                    self.what, text, " or ".join(repr(o) for o in self.options)))
+            return self.convert(text)
+        names = [name.strip() for name in text.split(",") if name.strip()]
+        if names == ["none"]:
+            return frozenset()
+        unknown = [name for name in names if name not in self.options]
+        if unknown:
+            raise ValueError("unknown %s %s; expected a comma list of %s, or none" % (
+                self.what, ", ".join(unknown), ", ".join(self.options)))
+        return frozenset(names)
 
 
-def _jointnum(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise ValueError("must be >= 1")
-    if value > rh.MAX_JOINTNUM:
-        raise ValueError("must be <= %d" % rh.MAX_JOINTNUM)
-    return value
-
-
-def _unit(text: str) -> rh.LengthUnit:
-    return rh.LengthUnit.parse(text)
-
+_positive = Range()
+_non_negative = Range(lower_included=True)
+_seconds = Range(upper=MAX_SECONDS, why="s (an hour)")
+_seconds_or_zero = Range(lower_included=True, upper=MAX_SECONDS, why="s (an hour)")
+_status_rate = Range(upper=EC_RATE_HZ, why="Hz (the execution context's rate)")
+_jointnum = Range(lower=1, lower_included=True, upper=rh.MAX_JOINTNUM, integer=True)
+_unit = Choice("length unit", tuple(u.value for u in rh.LengthUnit), convert=rh.LengthUnit)
 
 OPTIONAL_INTERFACES = ("gripper", "mci")
 """What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle)."""
+_interfaces = Choice("interface", OPTIONAL_INTERFACES, many=True)
 
 
-def _interfaces(text: str) -> frozenset[str]:
-    """A comma list of OPTIONAL_INTERFACES; "none" (or nothing) for the spec's ports only."""
-    names = [name.strip() for name in text.split(",") if name.strip()]
-    if names == ["none"]:
-        return frozenset()
-    unknown = [name for name in names if name not in OPTIONAL_INTERFACES]
-    if unknown:
-        raise ValueError("unknown interface %s; expected a comma list of %s, or none"
-                         % (", ".join(unknown), ", ".join(OPTIONAL_INTERFACES)))
-    return frozenset(names)
+@dataclasses.dataclass(frozen=True)
+class Given:
+    """What the bounds between parameters (:data:`RULES`) read: the parsed values of a
+    configuration and its length unit."""
+
+    values: Mapping[str, object]
+    unit: rh.LengthUnit
+
+    def number(self, name: str) -> float:
+        """A parsed numeric parameter (the table's parsers give int or float for these)."""
+        value = self.values[name]
+        assert isinstance(value, (int, float)), (name, value)
+        return value
+
+    def metres(self, name: str) -> float:
+        """A length or speed parameter in metres (per second)."""
+        return self.unit.to_metres(self.number(name))
+
+    @property
+    def speed_limit(self) -> float:
+        """The speed limit in force [m/s]: speed_limit's, or the RH unit's for 0."""
+        return self.metres("speed_limit") or rh.GRIPPER_SPEED_LIMIT_M_S
+
+    def speed(self, metres_per_second: float) -> str:
+        return "%g %s/s" % (self.unit.from_metres(metres_per_second), self.unit.value)
+
+
+_STROKE = "the stroke (%g m)" % rh.GRIPPER_MAX_WIDTH_M
+_LOGIC_TERMS = {"max_width_limit": _STROKE}
+"""How the gripper logic's rules read in parameter terms: its max_width_limit is the
+stroke (what :func:`parse_settings` gives it)."""
+
+
+def _within_speed_limit(name: str) -> gl.Rule[Given]:
+    return gl.Rule(
+        name, {name: "<= speed_limit"},
+        lambda g: g.metres(name) <= g.speed_limit,
+        lambda g: "%s is above the gripper speed limit of %s (speed_limit%s)" % (
+            g.speed(g.metres(name)), g.speed(g.speed_limit),
+            "" if g.number("speed_limit") else ": 0, the RH unit's"))
+
+
+def _within_stroke(name: str) -> gl.Rule[Given]:
+    return gl.Rule(
+        name, {name: "<= " + _STROKE},
+        lambda g: g.metres(name) <= rh.GRIPPER_MAX_WIDTH_M,
+        lambda g: "%g %s is beyond the stroke of %g %s" % (
+            g.number(name), g.unit.value, g.unit.from_metres(rh.GRIPPER_MAX_WIDTH_M),
+            g.unit.value))
+
+
+RULES: tuple[gl.Rule[Given], ...] = (
+    gl.Rule("speed_limit", {"speed_limit": "<= %g m/s" % SPEED_LIMIT_CEILING_M_S},
+            lambda g: g.metres("speed_limit") <= SPEED_LIMIT_CEILING_M_S,
+            lambda g: "%s is above the ceiling of %s" % (
+                g.speed(g.metres("speed_limit")), g.speed(SPEED_LIMIT_CEILING_M_S))),
+    _within_speed_limit("grip_vel"),
+    _within_speed_limit("hold_vel"),
+    _within_stroke("tolerance"),
+    _within_stroke("stall_distance"),
+)
+"""The bounds that depend on the unit, checked in this order before the gripper logic's
+own (:data:`gripper_logic.RULES`): the first one broken is the one named."""
 
 
 @dataclasses.dataclass(frozen=True)
 class Param:
     """One configuration parameter: how it is named, typed, defaulted, checked, documented.
 
-    ``parse`` turns the configuration string into the value or raises ValueError (the
-    bounds of ``check``); the bounds that depend on other parameters or on the unit
-    (``limits``) are checked by :func:`parse_settings` and the gripper logic
-    (:meth:`gripper_logic.GripperConfig.validated`). ``applies`` is "live" (taken at the
-    end of the cycle in which it is set), "activation" (taken at the next activation) or
-    "init" (taken once, when the component is created: it decides the ports).
+    ``rule`` (a :class:`Range` or :class:`Choice`) turns the configuration string into the
+    value or raises ValueError, and describes itself as ``check``; the bounds that depend
+    on other parameters or on the unit (:data:`RULES`, :data:`gripper_logic.RULES`) are
+    checked by :func:`parse_settings` and describe themselves as ``limits``. ``applies`` is
+    "live" (taken at the end of the cycle in which it is set), "activation" (taken at the
+    next activation) or "init" (taken once, when the component is created: it decides the
+    ports).
     """
 
     name: str
     type: str            # the OpenRTM __type__: double, int, string
     default: str
     unit: str
-    check: str           # RTSystemEditor's __constraints__ syntax
-    limits: str          # bounds that depend on other parameters or the unit
     applies: str
-    parse: Callable[[str], object]
+    rule: Range | Choice
     doc: str
     field: str | None = None  # the GripperConfig field it sets, if any
     widget: str = "text"
+
+    def parse(self, text: str) -> object:
+        """The configuration string -> the value, or ValueError (the bounds of ``check``)."""
+        return self.rule(text)
+
+    @property
+    def check(self) -> str:
+        """The rule's bounds in RTSystemEditor's ``__constraints__`` syntax."""
+        return self.rule.constraint
+
+    @property
+    def limits(self) -> str:
+        """The bounds that depend on other parameters or on the unit, as the rules that
+        check them read them; "-" for none."""
+        texts = [rule.reads[self.name] for rule in RULES if self.name in rule.reads]
+        field = self.field or ""
+        for rule in gl.RULES:
+            if field in rule.reads:
+                text = rule.reads[field]
+                for term, meaning in _LOGIC_TERMS.items():
+                    text = text.replace(term, meaning)
+                texts.append(text)
+        return "; ".join(texts) or "-"
 
 
 def _logic_default(field: str) -> str:
@@ -116,51 +227,40 @@ def _logic_default(field: str) -> str:
     return repr(getattr(gl.GripperConfig(), field))
 
 
-_STROKE = "<= the stroke (%g m)" % rh.GRIPPER_MAX_WIDTH_M
-_WITHIN_AN_HOUR = "0<x<=%g" % MAX_SECONDS
-_ZERO_OR_WITHIN_AN_HOUR = "0<=x<=%g" % MAX_SECONDS
 PARAMETERS: tuple[Param, ...] = (
-    Param("max_width", "double", _logic_default("max_width"), "length", "0<x", _STROKE,
-          "live", _positive, "maximum opening width", "max_width"),
-    Param("grip_vel", "double", _logic_default("grip_vel"), "length/s", "0<x",
-          "<= speed_limit; >= 2 * stall_distance / stall_time", "live", _positive,
+    Param("max_width", "double", _logic_default("max_width"), "length", "live", _positive,
+          "maximum opening width", "max_width"),
+    Param("grip_vel", "double", _logic_default("grip_vel"), "length/s", "live", _positive,
           "open/close velocity", "grip_vel"),
-    Param("jointnum", "int", "6", "-", "1<=x<=%d" % rh.MAX_JOINTNUM, "-", "activation",
-          _jointnum, "number of arm joints; sets the port lengths", widget="spin"),
-    Param("length_unit", "string", "m", "-", "(m,mm)", "-", "activation", _unit,
+    Param("jointnum", "int", "6", "-", "activation", _jointnum,
+          "number of arm joints; sets the port lengths", widget="spin"),
+    Param("length_unit", "string", "m", "-", "activation", _unit,
           "unit of the width on ThPos, the gripper velocity on JointGripVel, GripperStatus "
           "and every length parameter here", widget="radio"),
-    Param("tolerance", "double", _logic_default("tolerance"), "length", "0<x",
-          "< max_width / 2; " + _STROKE, "live", _positive,
+    Param("tolerance", "double", _logic_default("tolerance"), "length", "live", _positive,
           "band around 0 and max_width taken as closed / open", "tolerance"),
-    Param("stall_distance", "double", _logic_default("stall_distance"), "length", "0<x",
-          _STROKE + "; <= grip_vel * stall_time / 2", "live", _positive,
-          "less progress than this within stall_time is a stall (closing: object grasped; "
-          "opening: obstruction)", "stall_distance"),
-    Param("stall_time", "double", _logic_default("stall_time"), "s", _WITHIN_AN_HOUR,
-          "-", "live", _seconds, "window of the stall detection", "stall_time"),
-    Param("motion_timeout", "double", _logic_default("motion_timeout"), "s",
-          _ZERO_OR_WITHIN_AN_HOUR,
-          "0 or >= a full stroke's time (max_width / grip_vel)", "live", _seconds_or_zero,
-          "longest motion; 0 = a full stroke's time * 1.5 + 1 s", "motion_timeout"),
-    Param("hold_vel", "double", _logic_default("hold_vel"), "length/s", "0<=x",
-          "<= grip_vel; <= speed_limit", "live", _non_negative,
+    Param("stall_distance", "double", _logic_default("stall_distance"), "length", "live",
+          _positive, "less progress than this within stall_time is a stall (closing: object "
+          "grasped; opening: obstruction)", "stall_distance"),
+    Param("stall_time", "double", _logic_default("stall_time"), "s", "live", _seconds,
+          "window of the stall detection", "stall_time"),
+    Param("motion_timeout", "double", _logic_default("motion_timeout"), "s", "live",
+          _seconds_or_zero, "longest motion; 0 = a full stroke's time * 1.5 + 1 s",
+          "motion_timeout"),
+    Param("hold_vel", "double", _logic_default("hold_vel"), "length/s", "live", _non_negative,
           "closing velocity kept after a grasp (0 = none)", "hold_vel"),
-    Param("width_timeout", "double", _logic_default("width_timeout"), "s", _WITHIN_AN_HOUR,
-          "-", "live", _seconds, "a motion stops when no valid ThPos came for this long",
-          "width_timeout"),
-    Param("jointvel_timeout", "double", "0.1", "s", _WITHIN_AN_HOUR, "-", "live", _seconds,
+    Param("width_timeout", "double", _logic_default("width_timeout"), "s", "live", _seconds,
+          "a motion stops when no valid ThPos came for this long", "width_timeout"),
+    Param("jointvel_timeout", "double", "0.1", "s", "live", _seconds,
           "joint velocities older than this (a stale RMRC) are sent as zeros"),
-    Param("status_rate", "double", "10.0", "Hz", "0<x<=%g" % EC_RATE_HZ, "-", "live",
-          _status_rate, "rate of the periodic GripperStatus write (changes are written at "
-          "once); at most the execution context's rate"),
-    Param("speed_limit", "double", "0", "length/s", "0<=x",
-          "<= %g m/s" % SPEED_LIMIT_CEILING_M_S, "activation", _non_negative,
+    Param("status_rate", "double", "10.0", "Hz", "live", _status_rate,
+          "rate of the periodic GripperStatus write (changes are written at once); at most "
+          "the execution context's rate"),
+    Param("speed_limit", "double", "0", "length/s", "activation", _non_negative,
           "the gripper's speed limit, which grip_vel and hold_vel may not exceed (a "
           "description of the unit); 0 = the RH unit's, %g m/s (an assumption: the spec "
           "gives none)" % rh.GRIPPER_SPEED_LIMIT_M_S),
-    Param("interfaces", "string", ",".join(OPTIONAL_INTERFACES), "-",
-          "(%s)" % ",".join(OPTIONAL_INTERFACES), "-", "init", _interfaces,
+    Param("interfaces", "string", ",".join(OPTIONAL_INTERFACES), "-", "init", _interfaces,
           "interfaces offered beside the spec's: gripper (RTC::Gripper port Gripper, "
           "OutPort GripperState), mci (JARA MCI port ManipulatorCommonInterface_Middle); "
           "none for neither", widget="checkbox"),
@@ -241,47 +341,10 @@ class Settings:
     """The optional interfaces offered (OPTIONAL_INTERFACES); taken at creation only."""
 
 
-def _number(values: dict[str, object], name: str) -> float:
-    """A parsed numeric parameter (the table's parsers give int or float for these)."""
-    value = values[name]
-    assert isinstance(value, (int, float)), (name, value)
-    return value
-
-
 def _length_unit(value: object) -> rh.LengthUnit:
-    """A parsed length_unit (the table parses it with LengthUnit.parse)."""
+    """A parsed length_unit (the table parses it into a LengthUnit)."""
     assert isinstance(value, rh.LengthUnit), value
     return value
-
-
-def _speed_limit(values: dict[str, object], unit: rh.LengthUnit) -> float:
-    """The speed limit [m/s] the values give, or SettingsError naming the parameter over
-    it (speed_limit over its ceiling; grip_vel, hold_vel over the limit)."""
-    given = unit.to_metres(_number(values, "speed_limit"))
-    if given > SPEED_LIMIT_CEILING_M_S:
-        raise SettingsError("speed_limit", "%s is above the ceiling of %s" % (
-            _speed(given, unit), _speed(SPEED_LIMIT_CEILING_M_S, unit)))
-    limit = given or rh.GRIPPER_SPEED_LIMIT_M_S
-    for name in ("grip_vel", "hold_vel"):
-        if unit.to_metres(_number(values, name)) > limit:
-            raise SettingsError(name, "%s is above the gripper speed limit of %s "
-                                      "(speed_limit%s)" % (
-                                          _speed(unit.to_metres(_number(values, name)), unit),
-                                          _speed(limit, unit),
-                                          "" if given else ": 0, the RH unit's"))
-    return limit
-
-
-def _check_within_stroke(values: dict[str, object], unit: rh.LengthUnit) -> None:
-    for name in ("tolerance", "stall_distance"):
-        if unit.to_metres(_number(values, name)) > rh.GRIPPER_MAX_WIDTH_M:
-            raise SettingsError(name, "%g %s is beyond the stroke of %g %s" % (
-                _number(values, name), unit.value, unit.from_metres(rh.GRIPPER_MAX_WIDTH_M),
-                unit.value))
-
-
-def _speed(metres_per_second: float, unit: rh.LengthUnit) -> str:
-    return "%g %s/s" % (unit.from_metres(metres_per_second), unit.value)
 
 
 def parse_settings(raw: dict[str, str]) -> Settings:
@@ -290,12 +353,14 @@ def parse_settings(raw: dict[str, str]) -> Settings:
     parameters, the one the gripper logic names)."""
     values = {name: parse_value(name, raw[name]) for name in PARAMETER_NAMES}
     unit = _length_unit(values["length_unit"])
-    speed_limit = _speed_limit(values, unit)
-    _check_within_stroke(values, unit)
+    given = Given(values, unit)
+    for rule in RULES:
+        if not rule.holds(given):
+            raise SettingsError(rule.names, rule.problem(given))
     fields: dict[str, float] = {}
     for p in PARAMETERS:
         if p.field:
-            value = _number(values, p.name)
+            value = given.number(p.name)
             fields[p.field] = unit.to_metres(value) if p.name in LENGTH_UNIT_PARAMS else value
     try:
         gripper = gl.GripperConfig(max_width_limit=rh.GRIPPER_MAX_WIDTH_M, **fields).validated()
@@ -307,8 +372,8 @@ def parse_settings(raw: dict[str, str]) -> Settings:
         raise SettingsError(name, problem) from None
     jointnum, interfaces = values["jointnum"], values["interfaces"]
     assert isinstance(jointnum, int) and isinstance(interfaces, frozenset), values
-    return Settings(jointnum, unit, gripper, _number(values, "jointvel_timeout"),
-                    1.0 / _number(values, "status_rate"), speed_limit, interfaces)
+    return Settings(jointnum, unit, gripper, given.number("jointvel_timeout"),
+                    1.0 / given.number("status_rate"), given.speed_limit, interfaces)
 
 
 def in_unit(raw: dict[str, str], unit: rh.LengthUnit) -> dict[str, str]:

@@ -161,3 +161,70 @@ def test_the_readme_table_shows_every_bound():
         row = next(line for line in table.splitlines() if line.startswith("| `%s` |" % p.name))
         assert "`%s`" % p.check in row and p.limits in row
     assert "<= speed_limit" in table and "<= 1 m/s" in table and "0<x<=3600" in table
+
+
+# ---- the rule objects: each check and bound described by the object that checks it ------
+
+RANGED = [p for p in params.PARAMETERS if isinstance(p.rule, params.Range)]
+
+
+def _number_text(rule, value):
+    return repr(int(value) if rule.integer else value)
+
+
+def _refuses(rule, text):
+    with pytest.raises(ValueError):
+        rule(text)
+    return True
+
+
+@pytest.mark.parametrize("p", RANGED, ids=[p.name for p in RANGED])
+def test_a_ranges_constraint_is_what_it_accepts(p):
+    rule = p.rule
+    assert p.check == rule.constraint
+    assert p.check.startswith("%g%sx" % (rule.lower, "<=" if rule.lower_included else "<"))
+    below = rule.lower - (1 if rule.integer else 1e-9)
+    assert _refuses(rule, _number_text(rule, below))
+    if rule.lower_included:
+        assert rule(_number_text(rule, rule.lower)) == rule.lower
+    else:
+        assert _refuses(rule, _number_text(rule, rule.lower))
+    if rule.upper is not None:
+        assert p.check.endswith("x<=%g" % rule.upper)
+        assert rule(_number_text(rule, rule.upper)) == rule.upper
+        above = rule.upper + 1 if rule.integer else rule.upper * (1 + 1e-9)
+        assert _refuses(rule, _number_text(rule, above))
+
+
+def test_a_choices_constraint_lists_its_options():
+    assert params.PARAMETERS[params.PARAMETER_NAMES.index("length_unit")].check == "(m,mm)"
+    assert params.parse_value("length_unit", "mm") is rh.LengthUnit.MILLIMETRE
+    with pytest.raises(params.SettingsError, match=r"unknown length unit 'inch'; "
+                                                   r"expected 'm' or 'mm'"):
+        params.parse_value("length_unit", "inch")
+
+
+RULES = [(rule, "rh_parameters") for rule in params.RULES] + [
+    (rule, "gripper_logic") for rule in gl.RULES]
+
+
+@pytest.mark.parametrize("rule, where", RULES, ids=["%s:%s" % (w, r.names) for r, w in RULES])
+def test_every_rule_bounds_the_parameter_it_names_and_the_table_says_so(rule, where):
+    assert rule.names in rule.reads
+    for name in rule.reads:
+        p = params.PARAMETERS[params.PARAMETER_NAMES.index(name)]
+        shown = rule.reads[name].replace("max_width_limit", "the stroke (0.07 m)")
+        assert shown in p.limits.split("; "), (name, p.limits)
+
+
+def test_parameters_no_rule_bounds_show_none():
+    bounded = {name for rule, _ in RULES for name in rule.reads}
+    for p in params.PARAMETERS:
+        assert (p.limits == "-") is (p.name not in bounded), p.name
+
+
+def test_the_stall_rule_reads_for_both_parameters_it_bounds():
+    assert params.PARAMETERS[params.PARAMETER_NAMES.index("grip_vel")].limits == \
+        "<= speed_limit; >= 2 * stall_distance / stall_time"
+    assert params.PARAMETERS[params.PARAMETER_NAMES.index("stall_distance")].limits == \
+        "<= the stroke (0.07 m); <= grip_vel * stall_time / 2"
