@@ -25,7 +25,8 @@ importable and on the project's runtime (rtmlite) otherwise (see :mod:`rtmlite.r
 
 Every parameter is bound as a string and parsed by :mod:`rh_parameters`, so that a value
 that does not parse or check is refused with a log message and the previous valid value
-stays in force, on OpenRTM as on rtmlite.
+stays in force, on OpenRTM as on rtmlite; what is refused, and when a value applies, is
+:mod:`rh_config_policy`.
 """
 from __future__ import annotations
 
@@ -36,21 +37,9 @@ import time
 import gripper_logic as gl
 import rh_hardware as rh
 import rh_services as services
+from rh_config_policy import ConfigPolicy
 from rh_data_path import STATUS_FIELDS, WARNING_INTERVAL, DataPath
-from rh_parameters import (
-    ACTIVATION_PARAMS,
-    DEFAULT_RAW,
-    INIT_PARAMS,
-    LENGTH_UNIT_PARAMS,
-    PARAMETER_NAMES,
-    PARAMETERS,
-    SettingsError,
-    in_unit,
-    parse_settings,
-    parse_value,
-    refusal,
-    spec_list,
-)
+from rh_parameters import PARAMETER_NAMES, PARAMETERS, Settings, SettingsError, spec_list
 from rtmlite.ratelimit import RateLimitedLog
 from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
@@ -95,13 +84,9 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         OpenRTM_aist.DataFlowComponentBase.__init__(self, manager)
         self._holders = [[p.default] for p in PARAMETERS]  # bound variables, as strings
         self._seen = [p.default for p in PARAMETERS]        # their values last looked at
-        self._in_force = dict(DEFAULT_RAW)   # the strings of the configuration in force
-        self._refused = {}                   # name -> string refused (logged once)
-        self._pending = {}                   # layout parameter -> string for next activation
-        self._activated_once = False
-        self._settings = parse_settings(DEFAULT_RAW)
-        self._logic = gl.GripperLogic(self._settings.gripper)
-        self._path = DataPath(self._logic, self._settings)
+        self._config = ConfigPolicy()        # what is in force, refused, waiting
+        self._logic = gl.GripperLogic(self._config.settings.gripper)
+        self._path = DataPath(self._logic, self._config.settings)
         self._d_jointvel = _timed(0)
         self._d_thpos = _timed(0)
         self._d_th = _timed(0)
@@ -167,7 +152,6 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._last_time = now - 1e-3
         self._drain(self._thpos_in)
         self._drain(self._jointvel_in)
-        self._pending.clear()
         self._logic.enable()
         self._outputs_live = True
         log.info("activated: jointnum %d, lengths in %s", s.jointnum, s.unit.value)
@@ -232,39 +216,12 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         return RTC.RTC_OK
 
     def onConfigurationValue(self, name, value_str):
-        """rtmlite's validator hook: refuse a value that does not parse, or that a bound
-        or conflict names among the configuration it joins (:func:`rh_parameters.refusal`),
-        so that rtconf reports it at once. OpenRTM never calls it; there the same checks
-        refuse the value where it applies (:meth:`_take_configuration`)."""
-        if name not in PARAMETER_NAMES:
-            return None
-        reasons = [refusal(name, value_str, c) for c in self._contexts_of(name)]
-        return reasons[0] if all(reasons) else None
-
-    def _contexts_of(self, name: str) -> list[dict[str, str]]:
-        """The configurations a new value of ``name`` may join: the active set as stored
-        (what applies next; a stored value that does not parse counts as the one in
-        force). While active, with the activation parameters in force, under which a live
-        value applies at once. While inactive, a length or speed is judged in every length
-        unit, since the same set may change the unit: it is refused at once only when it
-        is wrong in all of them, the rest where it applies (at activation). Only reads:
-        the hook may run on an ORB thread."""
+        """rtmlite's validator hook: refuse at once a value that does not parse, or that a
+        bound or conflict names among the configuration it joins
+        (:meth:`rh_config_policy.ConfigPolicy.judge`), so that rtconf reports it. OpenRTM
+        never calls it; there the same checks refuse the value where it applies."""
         stored = self.getConfigService().getActiveConfigurationSet()
-        in_force = self._in_force
-        context = {}
-        for other in PARAMETER_NAMES:
-            text = str(stored.getProperty(other, in_force[other]))
-            try:
-                parse_value(other, text)
-            except SettingsError:
-                text = in_force[other]
-            context[other] = text
-        if self._outputs_live and name not in ACTIVATION_PARAMS:
-            context.update((other, in_force[other]) for other in ACTIVATION_PARAMS)
-            return [context]
-        if name not in LENGTH_UNIT_PARAMS:
-            return [context]
-        return [in_unit(context, unit) for unit in rh.LengthUnit]
+        return self._config.judge(name, value_str, stored.getProperty, self._outputs_live)
 
     # helpers --------------------------------------------------------------------------
 
@@ -318,75 +275,36 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
                                       "next cycle writes again", name, err, self.write_faults)
             return False
 
-    def _take_init_parameters(self):
-        """At creation: the init parameters' bound values (a refused one keeps its default);
-        the settings they make."""
-        for name in INIT_PARAMS:
-            raw = str(self._holders[PARAMETER_NAMES.index(name)][0])
-            try:
-                parse_value(name, raw)
-                self._in_force[name] = raw
-            except SettingsError as err:
-                log.error("configuration refused, %s=%s stays in force: %s",
-                          name, self._in_force[name], err)
-        return parse_settings(self._in_force)
+    @property
+    def _settings(self) -> Settings:
+        return self._config.settings
+
+    @property
+    def _in_force(self) -> dict[str, str]:
+        return self._config.in_force
+
+    def _bound(self) -> dict[str, str]:
+        """The bound variables' values, as strings."""
+        return {name: str(holder[0]) for name, holder in zip(PARAMETER_NAMES, self._holders,
+                                                              strict=True)}
+
+    def _take_init_parameters(self) -> Settings:
+        """At creation: the init parameters' bound values; the settings they make."""
+        return self._config.take_init(self._bound())
 
     def _take_configuration(self, activation: bool) -> bool:
-        """Take the bound configuration: every value that parses and checks, with the
-        value in force kept for each one that does not (logged once per refused value).
-
-        The activation parameters (jointnum, length_unit, speed_limit) are taken only at
-        activation, the init ones (interfaces) only at creation; the first activation
-        fails without a valid layout. Returns False only then.
-        """
-        raw = {name: str(holder[0]) for name, holder in zip(PARAMETER_NAMES, self._holders,
-                                                                strict=True)}
+        """Take the bound configuration (:meth:`rh_config_policy.ConfigPolicy.take`) and
+        apply what changed to the data path and the logic; False only when the first
+        activation has no valid layout."""
         self._seen = [holder[0] for holder in self._holders]
-        in_force = self._in_force
-        candidate = dict(raw)
-        for name in INIT_PARAMS:
-            if raw[name] != in_force[name] and self._pending.get(name) != raw[name]:
-                log.info("%s=%s applies only when the component is created", name, raw[name])
-            self._pending[name] = raw[name]
-            candidate[name] = in_force[name]
-        for name in ACTIVATION_PARAMS:
-            if not activation:
-                if raw[name] != in_force[name] and self._pending.get(name) != raw[name]:
-                    log.info("%s=%s will apply at the next activation", name, raw[name])
-                self._pending[name] = raw[name]
-                candidate[name] = in_force[name]
-            elif not self._activated_once:
-                try:
-                    parse_value(name, raw[name])
-                except SettingsError as err:
-                    log.error("cannot activate: %s", err)
-                    return False
-        while True:
-            try:
-                settings = parse_settings(candidate)
-                break
-            except SettingsError as err:
-                changed = [n for n in PARAMETER_NAMES if candidate[n] != in_force[n]]
-                culprits = [err.name] if err.name in changed else changed
-                for name in culprits:
-                    if self._refused.get(name) != raw[name]:
-                        log.error("configuration refused, %s=%s stays in force: %s",
-                                  name, in_force[name], err)
-                    self._refused[name] = raw[name]
-                    candidate[name] = in_force[name]
-        for name in PARAMETER_NAMES:
-            if candidate[name] == raw[name]:
-                self._refused.pop(name, None)
-        if candidate != in_force:
-            if not activation:
-                log.info("configuration applied: %s", ", ".join(
-                    "%s=%s" % (n, candidate[n]) for n in PARAMETER_NAMES
-                    if candidate[n] != in_force[n]))
-            self._in_force = candidate
-            self._settings = settings
+        try:
+            settings = self._config.take(self._bound(), activation)
+        except SettingsError as err:
+            log.error("cannot activate: %s", err)
+            return False
+        if settings is not None:
             self._path.settings = settings
             self._logic.configure(settings.gripper)
-        self._activated_once = True
         return True
 
     def _update_live_configuration(self) -> None:

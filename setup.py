@@ -70,8 +70,8 @@ setup(
     version="0.1.0",
     description="RH_HandCtrlWrapper: gripper open/close velocity RT-Component for the NEDO RH arm",
     python_requires=">=3.10",
-    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
-                "rh_parameters", "rh_services", "rh_unit"],
+    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_config_policy", "rh_data_path",
+                "rh_hardware", "rh_parameters", "rh_services", "rh_unit"],
     packages=["rtmlite", "rh_sim", "rh_client", "rh_tools", "rh_lab", STUB_PACKAGE] + [
         "%s.%s%s" % (STUB_PACKAGE, module, poa) for module in STUB_MODULES
         for poa in ("", "__POA")],
