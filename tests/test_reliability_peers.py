@@ -1,7 +1,10 @@
 """Stale and dying peers, with real processes: the RMRC stand-in stops writing (SIGSTOP)
 and is killed -9; the simulated unit stops publishing ThPos in the middle of a motion; a
 unit that creeps but never arrives; a connected peer killed -9 while the wrapper writes to
-it; the naming service restarted under a running component.
+it; the naming service restarted under a running component; profile calls with both peers hung;
+a unit held past the call timeout and wired again with stock rtcon (its stale half
+replaced); a connection refused because a hung peer cannot confirm a stale half, and the
+rtdis line that clears it.
 
 Times are measured from the moment the fault is injected to the first sample on the wire
 that shows the reaction (taps with ``flush`` subscriptions, arrival times on the test's
