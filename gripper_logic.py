@@ -237,6 +237,8 @@ class GripperStatus:
     ``velocity`` is the logic's current command: what the last step() returned, reset to
     0 when a command or disable() changes the mode or ends the hold squeeze.
     ``rejected_widths`` counts non-finite widths since construction (never reset).
+    ``motions`` counts the motions started since construction (never reset; a reversal
+    starts one): with ``reason`` it tells one end of a motion from the next.
     """
 
     mode: Mode
@@ -246,6 +248,7 @@ class GripperStatus:
     reason: Reason
     velocity: float
     rejected_widths: int
+    motions: int
 
 
 class _Event(enum.Enum):
@@ -345,6 +348,7 @@ class GripperLogic:
         self._target: float | None = None   # width a move heads for; None: the end of its direction
         self._velocity = 0.0
         self._rejected = 0
+        self._motions = 0
         self._elapsed = 0.0         # time the current motion has been commanded: counted
                                     # from its first step, as a width lags one cycle
         self._stall_ref = math.nan  # width the stall window measures progress from
@@ -446,7 +450,7 @@ class GripperLogic:
     def status(self) -> GripperStatus:
         with self._lock:
             return GripperStatus(self._mode, self._condition, self._width, self._held_width,
-                                 self._reason, self._velocity, self._rejected)
+                                 self._reason, self._velocity, self._rejected, self._motions)
 
     def step(self, width: float | None, dt: float) -> float:
         """Advance one cycle of ``dt`` seconds; return the velocity to command (+ opens).
@@ -515,6 +519,7 @@ class GripperLogic:
                 f"{event.value!r} is not allowed in mode {self._mode.name}") from None
         was = (self._mode, self._holding)
         if row.mode is not Mode.STANDBY and row.mode is not self._mode:
+            self._motions += 1
             self._elapsed = 0.0
             self._stall_ref = self._width
             self._stall_since = 0.0
