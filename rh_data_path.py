@@ -87,11 +87,16 @@ class DataPath:
         n = self.jointnum
         if not self._valid("ThPos", values, n + 1, now, "%d joint angles + width" % n):
             return False
-        th = self.th
-        for i in range(n):
-            th[i] = values[i]
+        self.th[:] = values[:n]     # one slice store: joint_angles never sees half a sample
         self.width = values[n] / self._per_metre
         return True
+
+    def joint_angles(self) -> list[float] | None:
+        """The joint angles [rad] of the newest valid ThPos since the last reset (a copy,
+        safe from another thread); None before the first one."""
+        if self.width is None:
+            return None
+        return list(self.th)
 
     def take_jointvel(self, values: Sequence[float], now: float) -> bool:
         """A JointVel sample; it stays in use until ``jointvel_timeout`` after ``now``."""

@@ -36,6 +36,20 @@ def test_thpos_gives_th_and_the_width_in_metres():
     assert path.width == pytest.approx(0.042)
 
 
+def test_joint_angles_are_the_newest_valid_thpos_until_a_reset():
+    path = make_path()
+    assert path.joint_angles() is None                  # none since the reset
+    path.take_thpos([0.1] * N + [0.05], 0.0)
+    path.take_thpos([0.2] * N + [math.nan], 0.001)      # dropped
+    angles = path.joint_angles()
+    assert angles == [0.1] * N and angles is not path.th
+    th = path.th
+    path.take_thpos([0.3] * N + [0.05], 0.002)
+    assert path.th is th and path.joint_angles() == [0.3] * N   # the port's list, in place
+    path.reset(1.0)
+    assert path.joint_angles() is None
+
+
 @pytest.mark.parametrize("sample", [
     [0.0] * N, [0.0] * (N + 2), [], [0.0] * N + [math.nan], [math.inf] + [0.0] * N,
 ])
