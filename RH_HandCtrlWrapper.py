@@ -15,7 +15,8 @@ Ports (docs/spec.md §3.1, all ``RTC::TimedDoubleSeq``; n = ``jointnum``):
 Beyond the spec, offered as the ``interfaces`` parameter says when the component is created
 (both by default): OpenRTM's ``RTC::Gripper`` on the service port ``Gripper`` with the
 OutPort ``GripperState`` (``RTC::GripperState``, written with GripperStatus), and JARA's
-``ManipulatorCommonInterface_Middle`` on the port of that name (see :mod:`rh_services`).
+``ManipulatorCommonInterface_Middle`` and ``_Common`` on the ports of those names (see
+:mod:`rh_services`).
 
 The gripper itself is :mod:`gripper_logic`; the configuration table is
 :mod:`rh_parameters`; the per-cycle data path is :mod:`rh_data_path`; the service
@@ -113,14 +114,14 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         self._jgv_out = OpenRTM_aist.OutPort("JointGripVel", self._d_jgv)
         self._status_out = OpenRTM_aist.OutPort("GripperStatus", self._d_status)
         self._service_port = OpenRTM_aist.CorbaPort(rh.SERVICE_PORT)
-        commands = services.Commands(self._logic)
+        self._commands = commands = services.Commands(self._logic)
         self._service = services.ComToolCtrl(commands)
         self._d_state = RTC.GripperState(RTC.Time(0, 0), RTC.GRIPPER_STATE_UNKNOWN)
         self._state_out = OpenRTM_aist.OutPort(rh.STATE_PORT, self._d_state)
         self._gripper_port = OpenRTM_aist.CorbaPort(rh.GRIPPER_PORT)
         self._gripper_service = services.GripperService(commands, RTC)
-        self._mci_port = OpenRTM_aist.CorbaPort(rh.MCI_PORT)
-        self._mci_service = services.ManipulatorMiddle(commands)
+        self._mci_ports = {name: OpenRTM_aist.CorbaPort(name)
+                           for name in (rh.MCI_PORT, rh.MCI_COMMON_PORT)}
         self._offered = frozenset()          # the optional interfaces, fixed at creation
         self._outputs_live = False
         self._last_time = 0.0
@@ -148,8 +149,13 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
                                                 self._gripper_service)
             self.addPort(self._gripper_port)
         if "mci" in self._offered:
-            self._mci_port.registerProvider(rh.MCI_INSTANCE, rh.MCI_TYPE, self._mci_service)
-            self.addPort(self._mci_port)
+            path = self._path
+            for name, providers in services.mci_providers(
+                    self._commands, path.joint_angles, lambda: path.jointnum,
+                    lambda: self.getExecutionRate(0)).items():
+                for instance, type_name, servant in providers:
+                    self._mci_ports[name].registerProvider(instance, type_name, servant)
+                self.addPort(self._mci_ports[name])
         log.info("interfaces beside the spec's: %s", ", ".join(sorted(self._offered)) or "none")
         return RTC.RTC_OK
 

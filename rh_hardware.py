@@ -31,9 +31,11 @@ __all__ = [
     "GRIPPER_FINGER_THICKNESS_M", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
-    "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MCI_INSTANCE", "MCI_PORT", "MCI_TYPE",
-    "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_TYPE",
-    "STATE_PORT",
+    "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MANIPULATOR_MANUFACTURER",
+    "MANIPULATOR_TYPE", "MCI_COMMON_INSTANCES", "MCI_COMMON_PORT", "MCI_COMMON_TYPE",
+    "MCI_INSTANCE", "MCI_INSTANCES", "MCI_PORT", "MCI_TYPE",
+    "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_PORTS",
+    "SERVICE_TYPE", "STATE_PORT", "ServicePort",
     "check_finite", "check_jointnum", "check_length",
     "check_magnitude", "check_width", "join_joint_grip_vel", "join_thpos", "joints_for",
     "split_joint_grip_vel", "split_thpos",
@@ -177,6 +179,47 @@ MCI_PORT = "ManipulatorCommonInterface_Middle"
 """The JARA MCI Middle provider's port (beyond the spec)."""
 MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
 MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
+MCI_INSTANCES = (MCI_INSTANCE, "JARA_ARM_ManipulatorCommonInterface_Middle")
+"""The instance names the Middle provider is published under: the interface name, and
+RTCBuilder's ``<module>_<interface>``, which the MCI clients it generates give their
+consumer. rtcon pairs a consumer only with a provider of its own instance name, and an
+OpenRTM consumer looks its reference up under ``port.<type>.<its instance name>``."""
+MCI_COMMON_PORT = "ManipulatorCommonInterface_Common"
+"""The JARA MCI Common provider's port (beyond the spec; offered with Middle)."""
+MCI_COMMON_TYPE = "JARA_ARM::ManipulatorCommonInterface_Common"
+MCI_COMMON_INSTANCES = ("ManipulatorCommonInterface_Common",
+                        "JARA_ARM_ManipulatorCommonInterface_Common")
+"""As :data:`MCI_INSTANCES`, for Common."""
+MANIPULATOR_MANUFACTURER = "NEDO Intelligent RT Software Project"
+MANIPULATOR_TYPE = "RH manipulation unit (Reference Hardware)"
+"""What MCI Common's getManipInfo names (assumptions: the spec names the project that made
+the Reference Hardware, and no maker or model)."""
+
+
+@dataclass(frozen=True)
+class ServicePort:
+    """A provided service port as data: its name, the interface's type name, the instance
+    names its provider is published under (the first is the main one), the IDL file that
+    declares the interface (in ``idl/``), and the ``interfaces`` option that offers it
+    (None: always, the spec's)."""
+
+    name: str
+    type_name: str
+    instances: tuple[str, ...]
+    idl_file: str
+    offered_by: str | None
+
+
+SERVICE_PORTS: tuple[ServicePort, ...] = (
+    ServicePort(SERVICE_PORT, SERVICE_TYPE, (SERVICE_INSTANCE,), "ComToolCtrl.idl", None),
+    ServicePort(GRIPPER_PORT, GRIPPER_TYPE, (GRIPPER_INSTANCE,), "Gripper.idl", "gripper"),
+    ServicePort(MCI_PORT, MCI_TYPE, MCI_INSTANCES, "ManipulatorCommonInterface_Middle.idl",
+                "mci"),
+    ServicePort(MCI_COMMON_PORT, MCI_COMMON_TYPE, MCI_COMMON_INSTANCES,
+                "ManipulatorCommonInterface_Common.idl", "mci"),
+)
+"""The component's service ports, in the order it registers them (for RTC.xml and the
+tools)."""
 
 
 # --- port layouts (pure) --------------------------------------------------------------

@@ -71,7 +71,8 @@ def _unit(text: str) -> rh.LengthUnit:
 
 
 OPTIONAL_INTERFACES = ("gripper", "mci")
-"""What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle)."""
+"""What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle and
+Common)."""
 
 
 def _interfaces(text: str) -> frozenset[str]:
@@ -162,7 +163,8 @@ PARAMETERS: tuple[Param, ...] = (
     Param("interfaces", "string", ",".join(OPTIONAL_INTERFACES), "-",
           "(%s)" % ",".join(OPTIONAL_INTERFACES), "-", "init", _interfaces,
           "interfaces offered beside the spec's: gripper (RTC::Gripper port Gripper, "
-          "OutPort GripperState), mci (JARA MCI port ManipulatorCommonInterface_Middle); "
+          "OutPort GripperState), mci (JARA MCI ports ManipulatorCommonInterface_Middle and "
+          "_Common); "
           "none for neither", widget="checkbox"),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)

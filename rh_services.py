@@ -6,6 +6,9 @@ logic's commands and the logic's answers into its interface's.
   geometry from :mod:`rh_hardware`; :func:`gripper_state` for the GripperState OutPort.
 - ``JARA_ARM::ManipulatorCommonInterface_Middle`` (:class:`ManipulatorMiddle`): its gripper
   operations; its arm operations belong to the RMRC component and answer NOT_IMPLEMENTED.
+- ``JARA_ARM::ManipulatorCommonInterface_Common`` (:class:`ManipulatorCommon`): what the
+  manipulator is, its state and alarms (:mod:`rh_common_state`), the joint angles; the
+  servos and the soft limits answer NOT_IMPLEMENTED.
 
 The logic never sees IDL, and the component only creates these and registers them.
 Every command goes through :class:`Commands`, so each is logged the same way whichever
@@ -14,10 +17,12 @@ interface it came by. Lengths here are in metres, as OpenRTM's data types have t
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 
 from omniORB import CORBA
 
 import gripper_logic as gl
+import rh_common_state as cs
 import rh_hardware as rh
 from rh_idl import JARA_ARM, JARA_ARM__POA, RTC__POA, _GlobalIDL__POA
 
@@ -47,6 +52,9 @@ class Commands:
     def max_width(self) -> float:
         """The max_width in force, in metres."""
         return self._logic.config.max_width
+
+    def status(self) -> gl.GripperStatus:
+        return self._logic.status()
 
 
 # --- com_tool_ctrl ---------------------------------------------------------------------
@@ -250,3 +258,123 @@ def _not_implemented(name, outs):
 
 for _name, _outs in ARM_OPERATIONS.items():
     setattr(ManipulatorMiddle, _name, _not_implemented(_name, _outs))
+
+
+# --- JARA_ARM::ManipulatorCommonInterface_Common --------------------------------------
+
+_ALARM_TYPE = {cs.AlarmType.FAULT: JARA_ARM.FAULT, cs.AlarmType.WARNING: JARA_ARM.WARNING}
+
+
+def _alarm(alarm: cs.Alarm):
+    return JARA_ARM.Alarm(alarm.code, _ALARM_TYPE[alarm.type], alarm.description)
+
+
+class ManipulatorCommon(JARA_ARM__POA.ManipulatorCommonInterface_Common):
+    """JARA's MCI (common commands), for what the gripper's component knows.
+
+    getManipInfo: rh_hardware's manufacturer and type, ``jointnum`` axes, the execution
+    rate's period in ms, isGripper. getState: the moving and alarm bits. getActiveAlarm /
+    clearAlarms: the last abnormal end (:mod:`rh_common_state`). getFeedbackPosJoint: the
+    angles of the newest valid ThPos (STATUS_ERR before one). servoON, servoOFF and the
+    joint soft limits answer NOT_IMPLEMENTED: the arm's servos and limits belong to the
+    RH unit, which this component only passes velocities to. Unexpected errors answer NG
+    (logged). The servants of one port share ``alarms``.
+    """
+
+    VIA = "JARA MCI Common"
+
+    def __init__(self, commands: Commands, alarms: cs.AlarmBook,
+                 joint_angles: Callable[[], list[float] | None],
+                 jointnum: Callable[[], int], rate_hz: Callable[[], float]):
+        self._commands = commands
+        self._alarms = alarms
+        self._joint_angles = joint_angles
+        self._jointnum = jointnum
+        self._rate_hz = rate_hz
+
+    def _call(self, what, answer, *placeholders):
+        """``answer()`` -> (RETURN_ID, outs...); NG and the placeholders on an exception."""
+        try:
+            return answer()
+        except Exception:
+            log.exception("ManipulatorCommonInterface_Common.%s failed", what)
+            failed = JARA_ARM.RETURN_ID(JARA_ARM.NG, "%s: internal error (logged)" % what)
+            return (failed,) + placeholders if placeholders else failed
+
+    def getManipInfo(self):
+        def answer():
+            info = JARA_ARM.ManipInfo(rh.MANIPULATOR_MANUFACTURER, rh.MANIPULATOR_TYPE,
+                                      self._jointnum(), cs.command_cycle_ms(self._rate_hz()),
+                                      True)
+            return _ok("getManipInfo"), info
+        return self._call("getManipInfo", answer, JARA_ARM.ManipInfo("", "", 0, 0, True))
+
+    def getState(self):
+        def answer():
+            status = self._commands.status()
+            return _ok("getState"), cs.state_word(status, self._alarms.active(status))
+        return self._call("getState", answer, 0)
+
+    def getActiveAlarm(self):
+        def answer():
+            alarm = self._alarms.active(self._commands.status())
+            return _ok("getActiveAlarm"), [] if alarm is None else [_alarm(alarm)]
+        return self._call("getActiveAlarm", answer, [])
+
+    def clearAlarms(self):
+        def answer():
+            alarm = self._alarms.clear(self._commands.status())
+            if alarm is not None:
+                log.info("%s: clearAlarms: alarm %d (%s) cleared", self.VIA, alarm.code,
+                         alarm.description)
+            return JARA_ARM.RETURN_ID(JARA_ARM.OK, "clearAlarms: %s" % (
+                "no alarm was active" if alarm is None else "alarm %d cleared" % alarm.code))
+        return self._call("clearAlarms", answer)
+
+    def getFeedbackPosJoint(self):
+        def answer():
+            angles = self._joint_angles()
+            if angles is None:
+                return JARA_ARM.RETURN_ID(JARA_ARM.STATUS_ERR, "getFeedbackPosJoint: no "
+                                          "valid ThPos since activation"), []
+            return _ok("getFeedbackPosJoint"), angles
+        return self._call("getFeedbackPosJoint", answer, [])
+
+    # The arm's servos and joint limits are the RH unit's: this component sends it
+    # velocities on JointGripVel and switches nothing, so it cannot honour these.
+    def servoON(self):
+        return _unit_only("servoON")
+
+    def servoOFF(self):
+        return _unit_only("servoOFF")
+
+    def getSoftLimitJoint(self):
+        return _unit_only("getSoftLimitJoint"), []
+
+    def setSoftLimitJoint(self, softLimit):
+        return _unit_only("setSoftLimitJoint")
+
+
+def _ok(what):
+    return JARA_ARM.RETURN_ID(JARA_ARM.OK, what)
+
+
+def _unit_only(what):
+    return JARA_ARM.RETURN_ID(JARA_ARM.NOT_IMPLEMENTED, "%s: the arm's servos and joint "
+                              "limits belong to the RH unit, not to RH_HandCtrlWrapper" % what)
+
+
+def mci_providers(commands: Commands, joint_angles: Callable[[], list[float] | None],
+                  jointnum: Callable[[], int], rate_hz: Callable[[], float]):
+    """The MCI ports' providers: {port name: [(instance name, type name, servant)]}, one
+    servant per instance name of rh_hardware's (a servant is active under one object id
+    only, on OpenRTM as on rtmlite). Common's servants share one alarm book."""
+    alarms = cs.AlarmBook()
+    return {
+        rh.MCI_PORT: [(instance, rh.MCI_TYPE, ManipulatorMiddle(commands))
+                      for instance in rh.MCI_INSTANCES],
+        rh.MCI_COMMON_PORT: [
+            (instance, rh.MCI_COMMON_TYPE,
+             ManipulatorCommon(commands, alarms, joint_angles, jointnum, rate_hz))
+            for instance in rh.MCI_COMMON_INSTANCES],
+    }

@@ -16,7 +16,7 @@ from setuptools.command.egg_info import egg_info
 ROOT = os.path.dirname(os.path.abspath(__file__))
 IDL_FILES = [os.path.join("idl", name) for name in (
     "ComToolCtrl.idl", "Gripper.idl", "ManipulatorCommonInterface_DataTypes.idl",
-    "ManipulatorCommonInterface_Middle.idl")]
+    "ManipulatorCommonInterface_Middle.idl", "ManipulatorCommonInterface_Common.idl")]
 STUB_PACKAGE = "rh_idl"
 STUB_MODULES = ("_GlobalIDL", "RTC", "JARA_ARM")   # one package (and its __POA) per IDL module
 RTCTREE_IDL = ("BasicDataType", "ExtendedDataTypes", "InterfaceDataTypes")
@@ -70,8 +70,8 @@ setup(
     version="0.1.0",
     description="RH_HandCtrlWrapper: gripper open/close velocity RT-Component for the NEDO RH arm",
     python_requires=">=3.10",
-    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
-                "rh_parameters", "rh_services", "rh_unit"],
+    py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_common_state", "rh_data_path",
+                "rh_hardware", "rh_parameters", "rh_services", "rh_unit"],
     packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE] + [
         "%s.%s%s" % (STUB_PACKAGE, module, poa) for module in STUB_MODULES
         for poa in ("", "__POA")],

@@ -243,4 +243,5 @@ def port_names(orb, system):
 SPEC_PORTS = ["ComRHHandWrap", "GripperStatus", "JointGripVel", "JointVel", "Th", "ThPos"]
 
 
-ALL_PORTS = sorted(SPEC_PORTS + ["Gripper", "GripperState", "ManipulatorCommonInterface_Middle"])
+MCI_PORTS = ["ManipulatorCommonInterface_Common", "ManipulatorCommonInterface_Middle"]
+ALL_PORTS = sorted(SPEC_PORTS + ["Gripper", "GripperState"] + MCI_PORTS)

@@ -10,6 +10,7 @@ import pytest
 from interface_probes import (
     ALL_PORTS,
     MCI,
+    MCI_PORTS,
     SPEC_PORTS,
     check_mci,
     check_rh_gripper_move_and_expect,
@@ -70,7 +71,7 @@ def test_rh_gripper_refuses_a_width_without_a_unit_it_knows(orb):
 # ---- which interfaces are offered -----------------------------------------------------
 
 @pytest.mark.parametrize("interfaces, extra", [
-    ("none", []), ("mci", ["ManipulatorCommonInterface_Middle"]),
+    ("none", []), ("mci", MCI_PORTS),
     ("gripper", ["Gripper", "GripperState"])])
 def test_the_interfaces_parameter_picks_the_ports(orb, naming_service, tmp_path, interfaces,
                                                   extra):

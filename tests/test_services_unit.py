@@ -164,3 +164,76 @@ def test_a_later_change_of_interfaces_waits_for_the_next_creation(caplog):
     assert comp._in_force["interfaces"] == "gripper,mci"
     assert comp._settings.interfaces == {"gripper", "mci"}
     assert "interfaces=none applies only when the component is created" in caplog.text
+
+
+# ---- JARA MCI Common ------------------------------------------------------------------
+
+def common_servant(commands, angles=None, rate=1000.0):
+    return services.mci_providers(commands, lambda: angles, lambda: 6,
+                                  lambda: rate)[rh.MCI_COMMON_PORT]
+
+
+def test_mci_providers_one_servant_per_instance_name(commands):
+    providers = services.mci_providers(commands, lambda: None, lambda: 6, lambda: 1000.0)
+    for port, type_name, instances in ((rh.MCI_PORT, rh.MCI_TYPE, rh.MCI_INSTANCES),
+                                       (rh.MCI_COMMON_PORT, rh.MCI_COMMON_TYPE,
+                                        rh.MCI_COMMON_INSTANCES)):
+        assert [(i, t) for i, t, _ in providers[port]] == [(i, type_name) for i in instances]
+        assert len({id(s) for _, _, s in providers[port]}) == len(instances)
+
+
+def test_mci_common_manip_info_state_and_feedback(logic, commands):
+    (_, _, common), (_, _, other) = common_servant(commands, angles=[0.5] * 6, rate=500.0)
+    answer, info = common.getManipInfo()
+    assert answer.id == JARA_ARM.OK
+    assert (info.manufactur, info.type) == (rh.MANIPULATOR_MANUFACTURER, rh.MANIPULATOR_TYPE)
+    assert (info.axisNum, info.cmdCycle, info.isGripper) == (6, 2, True)
+    assert common.getState()[1] == 0
+    assert commands.run("test", "close") == gl.Result.OK
+    assert common.getState()[1] == JARA_ARM.CONST_BINARY_00000010          # moving
+    answer, angles = common.getFeedbackPosJoint()
+    assert (answer.id, angles) == (JARA_ARM.OK, [0.5] * 6)
+    (_, _, empty), _ = common_servant(commands)
+    assert empty.getFeedbackPosJoint()[0].id == JARA_ARM.STATUS_ERR       # no ThPos yet
+
+
+def test_mci_common_alarm_of_an_obstruction_until_cleared_by_either_servant(logic, commands):
+    (_, _, common), (_, _, other) = common_servant(commands)
+    logic.step(0.01, DT)                  # the fingers at 10 mm
+    assert commands.run("test", "open") == gl.Result.OK
+    while logic.get_mode() != gl.Mode.STANDBY:
+        logic.step(0.01, DT)              # they do not move: an obstruction
+    answer, alarms = common.getActiveAlarm()
+    assert answer.id == JARA_ARM.OK and len(alarms) == 1
+    assert (alarms[0].code, alarms[0].type) == (gl.Reason.OBSTRUCTION, JARA_ARM.WARNING)
+    assert "obstruction" in alarms[0].description
+    assert other.getState()[1] == JARA_ARM.CONST_BINARY_00000100        # alarmed
+    assert other.clearAlarms().id == JARA_ARM.OK                        # the shared book
+    assert common.getActiveAlarm()[1] == [] and common.getState()[1] == 0
+    assert "no alarm" in common.clearAlarms().comment
+
+
+def test_mci_common_servos_and_soft_limits_are_the_units(commands):
+    (_, _, common), _ = common_servant(commands)
+    for answer in (common.servoON(), common.servoOFF(), common.getSoftLimitJoint()[0],
+                   common.setSoftLimitJoint([])):
+        assert answer.id == JARA_ARM.NOT_IMPLEMENTED and "RH unit" in answer.comment
+    assert common.getSoftLimitJoint()[1] == []
+
+
+def test_every_common_operation_of_the_idl_is_answered(commands):
+    iface = JARA_ARM.ManipulatorCommonInterface_Common
+    declared = {name[3:] for name in dir(iface) if name.startswith("_d_")}
+    assert len(declared) == 9
+    assert all(callable(getattr(services.ManipulatorCommon, name)) for name in declared)
+
+
+def test_mci_common_answers_ng_on_an_unexpected_error(commands, caplog):
+    def broken():
+        raise RuntimeError("no rate")
+    common = services.ManipulatorCommon(commands, services.cs.AlarmBook(), lambda: None,
+                                        lambda: 6, broken)
+    with caplog.at_level(logging.ERROR, "RH_HandCtrlWrapper"):
+        answer, info = common.getManipInfo()
+    assert answer.id == JARA_ARM.NG and info.isGripper
+    assert "getManipInfo failed" in caplog.text

@@ -189,3 +189,30 @@ def test_check_width_takes_the_stroke_with_a_margin(width, ok):
     else:
         with pytest.raises(rh.PortDataError, match=r"ThPos\[6\]: width .* outside the stroke"):
             rh.check_width(width, "ThPos", 6)
+
+
+# --- the service ports as data --------------------------------------------------------
+
+def test_service_ports_name_their_idl_files_and_the_options_that_offer_them():
+    import os
+
+    import rh_parameters as params
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    with open(os.path.join(root, "setup.py"), encoding="utf-8") as f:
+        setup_text = f.read()
+    assert [p.name for p in rh.SERVICE_PORTS] == [
+        rh.SERVICE_PORT, rh.GRIPPER_PORT, rh.MCI_PORT, rh.MCI_COMMON_PORT]
+    for port in rh.SERVICE_PORTS:
+        assert os.path.isfile(os.path.join(root, "idl", port.idl_file)), port
+        assert '"%s"' % port.idl_file in setup_text, port          # built into rh_idl
+        assert port.offered_by in (None,) + params.OPTIONAL_INTERFACES, port
+        assert len(set(port.instances)) == len(port.instances) >= 1, port
+
+
+def test_mci_providers_answer_rtcbuilders_instance_names_too():
+    for port, type_name in ((rh.MCI_PORT, rh.MCI_TYPE), (rh.MCI_COMMON_PORT,
+                                                          rh.MCI_COMMON_TYPE)):
+        module, interface = type_name.split("::")
+        instances = {p.name: p.instances for p in rh.SERVICE_PORTS}[port]
+        assert instances == (interface, "%s_%s" % (module, interface))
+        assert port == interface
