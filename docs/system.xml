@@ -10,6 +10,7 @@
         <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="ComRHHandWrap"/>
         <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="Gripper"/>
         <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="ManipulatorCommonInterface_Middle"/>
+        <rts:ServicePorts xsi:type="rtsExt:serviceport_ext" rts:name="ManipulatorCommonInterface_Common"/>
         <rts:ConfigurationSets rts:id="default">
             <rts:ConfigurationData rts:name="jointvel_timeout" rts:data="0.5"/>
             <rts:ConfigurationData rts:name="width_timeout" rts:data="0.5"/>
