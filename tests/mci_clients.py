@@ -31,19 +31,25 @@ def client(type_name, steps):
                            rate=200.0)
 
 
+OVERRIDES = {rhsystem.WRAPPER: {"grip_vel": str(GRIP_VEL)},
+             rhsystem.UNIT: {"joint_angles": ",".join(map(str, ANGLES))}}
+"""The demo system's changes: grip_vel 30 mm/s, the unit's joints at ANGLES."""
+
+
+def clients():
+    """Both clients: the builder-named one only moves, the plain one also sees an alarm."""
+    return [client("MciBuilderClient", ["info", "feedback"] + MOTION_STEPS),
+            client("MciPlainClient", ["info"] + MOTION_STEPS + ALARM_STEPS)]
+
+
 def group():
-    """The demo system (grip_vel 30 mm/s, the unit's joints at ANGLES) and both clients:
-    the builder-named one only moves, the plain one also sees an alarm."""
-    members = rhsystem.members(object_width=OBJECT, pattern="zero", overrides={
-        rhsystem.WRAPPER: {"grip_vel": str(GRIP_VEL)},
-        rhsystem.UNIT: {"joint_angles": ",".join(map(str, ANGLES))}})
-    return members + [client("MciBuilderClient", ["info", "feedback"] + MOTION_STEPS),
-                      client("MciPlainClient", ["info"] + MOTION_STEPS + ALARM_STEPS)]
+    """The demo system with OVERRIDES, and both clients."""
+    return rhsystem.members(object_width=OBJECT, pattern="zero", overrides=OVERRIDES) + clients()
 
 
 def rtcon(system, first, first_port, second, second_port, check=True):
-    return system.rtshell("rtcon", "%s:%s" % (system.path_of(first), first_port),
-                          "%s:%s" % (system.path_of(second), second_port), check=check)
+    return rtsupport.rtshell("rtcon", "%s:%s" % (system.path_of(first), first_port),
+                             "%s:%s" % (system.path_of(second), second_port), check=check)
 
 
 def connect(system, instance):
@@ -141,7 +147,9 @@ def check_both_clients(orb, system, unit_pid):
         (state,), _, (held, held_end), (alarms,), (clear,), (after,) = (
             step[first + i] for i in range(len(ALARM_STEPS)))
         assert state["state"] == 0, state          # at rest, no alarm
-        assert held["answer"]["id"] == 0 and held["moving_state"] == MOVING, held
+        # accepted (the width is known), and ended by the watchdog at the wrapper's next
+        # cycle: getState right after the call may find it moving or already alarmed
+        assert held["answer"]["id"] == 0 and held["moving_state"] in (MOVING, ALARMED), held
         assert held_end["step"] == "close settled" and held_end["state"] == ALARMED, held_end
         (alarm,) = alarms["alarms"]
         assert (alarm["code"], alarm["type"]) == (codes.Reason.WATCHDOG, "FAULT"), alarm

@@ -119,8 +119,9 @@ class Mixed:
 
 
 def start_mixed(naming_service, tmp_path, processes, launcher="standalone", pattern="zero",
-                overrides=None):
-    """Start, register and wire the mixed system (not activated)."""
+                overrides=None, clients=()):
+    """Start, register and wire the mixed system (not activated); ``clients``: more
+    rtmlite members (rh_lab Members), started beside the unit and RMRC, not wired."""
     argv, extra = LAUNCHERS[launcher]
     if argv[0] is None:
         pytest.skip("no rtcd2_python / rtcd_python beside %s" % OPENRTM_PYTHON)
@@ -129,6 +130,7 @@ def start_mixed(naming_service, tmp_path, processes, launcher="standalone", patt
                               env=env_for("openrtm"), name="wrapper-openrtm")
     group = [m for m in rhsystem.members(object_width=OBJECT, pattern=pattern,
                                          overrides=overrides) if m.instance != WRAPPER]
+    group += list(clients)
     # their configuration as inline rtc.conf keys (rtmlite reads OpenRTM's)
     extra_conf = {m.instance: {"%s.%s.conf.default.%s" % (m.category, m.type_name, k): v
                                for k, v in m.config.items()} for m in group}

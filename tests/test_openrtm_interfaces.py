@@ -5,7 +5,10 @@ test_interfaces_e2e.py's (interface_probes.py), unchanged."""
 import pytest
 
 import interface_probes as interfaces
+import mci_clients
+import rtsupport
 from openrtm_mixed import opt_in_marks, start_mixed, stop_mixed
+from system_probes import RMRC, UNIT, WRAPPER
 
 pytestmark = opt_in_marks()
 
@@ -35,3 +38,19 @@ def test_rh_gripper_move_and_expect_on_openrtm(orb, active):
 
 def test_all_interfaces_are_offered_on_openrtm(orb, active):
     assert interfaces.port_names(orb, active) == interfaces.ALL_PORTS
+
+
+def test_mci_clients_of_both_namings_on_openrtm(orb, naming_service, tmp_path, processes):
+    """test_mci_clients_e2e.py's clients (rtmlite) against the wrapper on OpenRTM: OpenRTM's
+    CorbaPort publishes both instance names, and its rtcon direction is the same."""
+    system = start_mixed(naming_service, tmp_path, processes,
+                         overrides={UNIT: mci_clients.OVERRIDES[UNIT]},
+                         clients=mci_clients.clients())
+    try:
+        system.activate(WRAPPER, UNIT, RMRC, mci_clients.BUILDER, mci_clients.PLAIN)
+        rtsupport.rtshell("rtconf", system.path_of(WRAPPER), "set", "grip_vel",
+                          str(mci_clients.GRIP_VEL))
+        mci_clients.check_rtcon_direction(system)
+        mci_clients.check_both_clients(orb, system, system.children[UNIT].pid)
+    finally:
+        stop_mixed(system)
