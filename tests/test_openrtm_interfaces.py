@@ -1,7 +1,8 @@
 """Opt-in: RTC::Gripper, GripperState, JARA MCI and rh-gripper's move/--expect with
 RH_HandCtrlWrapper on the real OpenRTM-aist-Python, in the mixed system of openrtm_mixed.py
 (skipped without an interpreter that imports OpenRTM_aist and this project). The checks are
-test_interfaces_e2e.py's (interface_probes.py), unchanged."""
+test_interfaces_e2e.py's (interface_probes.py), unchanged, and test_mci_clients_e2e.py's
+MCI clients of both namings (mci_clients.py)."""
 import pytest
 
 import interface_probes as interfaces
