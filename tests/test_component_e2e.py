@@ -272,8 +272,8 @@ def test_committed_rtc_conf_starts_an_inactive_component(orb, naming_service, pr
     assert proc.alive(), proc.output()
     listing = rtsupport.rtshell("rtls", "-l", path).stdout
     # ports/inports/outports/service ports: the spec's, GripperStatus, and (interfaces
-    # default) GripperState, Gripper and ManipulatorCommonInterface_Middle
-    assert listing.startswith("Inactive") and "9/0  2/0  4/0  3/0" in listing
+    # default) GripperState, Gripper and ManipulatorCommonInterface_Middle and _Common
+    assert listing.startswith("Inactive") and "10/0  2/0  4/0  4/0" in listing
     cat = rtsupport.rtshell("rtcat", "-l", path).stdout
     for port in ("JointVel", "ThPos", "Th", "JointGripVel", "GripperStatus", "ComRHHandWrap"):
         assert port in cat

@@ -18,7 +18,8 @@ CYCLES = 1000
 ERROR_EVERY = 10       # every 10th cycle ends in ERROR and a reset instead of a deactivation
 ZERO = [0.0] * (N + 1)
 PORTS = ("JointVel", "ThPos", "Th", "JointGripVel", "GripperStatus", "ComRHHandWrap",
-         "GripperState", "Gripper", "ManipulatorCommonInterface_Middle")   # all interfaces
+         "GripperState", "Gripper", "ManipulatorCommonInterface_Middle",
+         "ManipulatorCommonInterface_Common")   # all interfaces
 
 
 @pytest.fixture(scope="module")
