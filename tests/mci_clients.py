@@ -19,9 +19,11 @@ BUILDER, PLAIN = "MciBuilderClient0", "MciPlainClient0"
 GRIP_VEL = 0.03              # 3 x the default: the motions take a third of the time
 ANGLES = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
 TOLERANCE = 0.0005
-HOLD = 1.5                   # s the unit is held: beyond the demo's width_timeout (0.5 s)
+HOLD = 2.5                   # s the unit is held: beyond the client's pause (1.5 s), then
+                             # the close comes while no width has come for > width_timeout
 MOTION_STEPS = ["move50", "close", "open"]
-ALARM_STEPS = ["state", "pause", "close", "alarms", "clear", "alarms"]
+ALARM_STEPS = ["state", "move50", "pause", "open", "alarms", "clear", "alarms",  # obstruction
+               "pause", "close", "alarms", "clear"]                            # watchdog
 MOVING, ALARMED = 0x02, 0x04
 
 
@@ -73,15 +75,28 @@ def lines(system, instance):
             .splitlines() if line.startswith(prefix)]
 
 
-def wait_step(system, instance, step, timeout=60.0):
-    """The client's line for ``step`` (waits for it); fails at a ``failed`` line."""
+def wait_step(system, instance, step, timeout=60.0, n=None):
+    """The client's (first) line for ``step``, of step number ``n`` if given (waits for
+    it); fails at a ``failed`` line."""
     def found():
         for line in lines(system, instance):
             assert "failed" not in line, line
-            if line["step"] == step:
+            if line["step"] == step and n in (None, line["n"]):
                 return line
         return None
     return rtsupport.wait_until(found, timeout, interval=0.02, what="%s: %s" % (instance, step))
+
+
+def hold(pid, seconds=HOLD, meanwhile=None):
+    """SIGSTOP one of our child processes, wait ``seconds`` or run ``meanwhile``, SIGCONT."""
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        if meanwhile is None:
+            time.sleep(seconds)
+        else:
+            meanwhile()
+    finally:
+        os.kill(pid, signal.SIGCONT)
 
 
 def check_motions(found, status):
@@ -114,9 +129,11 @@ def check_info(line):
 
 def check_both_clients(orb, system, unit_pid):
     """The builder-named client, then the plain one (connected while the first stays
-    connected: one provider serves both). The unit is held from the plain one's pause on,
-    so its second close ends at once in the watchdog (no valid width for width_timeout),
-    an alarm until clearAlarms. Returns the seconds taken."""
+    connected: one provider serves both). In the plain one's first pause the unit's
+    JointGripVel connector is removed (rtdis), so its opening from 35 mm stalls: the
+    obstruction's alarm, until clearAlarms. The unit is held (SIGSTOP) from its second
+    pause on, so its close ends at once in the watchdog (no valid width for
+    width_timeout): the watchdog's alarm. Returns the seconds taken."""
     status_tap, status = tap(orb, system, WRAPPER, "GripperStatus")
     started = time.monotonic()
     try:
@@ -129,12 +146,15 @@ def check_both_clients(orb, system, unit_pid):
 
         status.clear()
         connect(system, PLAIN)
-        wait_step(system, PLAIN, "pause")
-        os.kill(unit_pid, signal.SIGSTOP)
-        try:
-            time.sleep(HOLD)
-        finally:
-            os.kill(unit_pid, signal.SIGCONT)
+        first = 1 + len(MOTION_STEPS)                    # the index of ALARM_STEPS[0]
+        wait_step(system, PLAIN, "pause", n=first + 2)
+        # the unit loses its commands (the client held meanwhile, so that its next step,
+        # the opening, comes after): its fingers stay at 35 mm, an obstruction
+        hold(system.children[PLAIN].pid, meanwhile=lambda: rtsupport.rtshell(
+            "rtdis", "%s:JointGripVel" % system.path_of(WRAPPER),
+            "%s:JointGripVel" % system.path_of(rhsystem.UNIT)))
+        wait_step(system, PLAIN, "pause", n=first + 7)
+        hold(unit_pid)                                   # no widths: the watchdog
         wait_step(system, PLAIN, "done")
         plain = lines(system, PLAIN)
         check_info(plain[0])
@@ -143,19 +163,27 @@ def check_both_clients(orb, system, unit_pid):
         step = {}          # the lines of each step, by its index in ``steps``
         for line in plain:
             step.setdefault(line["n"], []).append(line)
-        first = 1 + len(MOTION_STEPS)
-        (state,), _, (held, held_end), (alarms,), (clear,), (after,) = (
-            step[first + i] for i in range(len(ALARM_STEPS)))
+        ((state,), _, _, (blocked, blocked_end), (alarms2,), (clear2,), (after,), _,
+         (held, held_end), (alarms,), (clear,)) = (step[first + i]
+                                                   for i in range(len(ALARM_STEPS)))
         assert state["state"] == 0, state          # at rest, no alarm
-        # accepted (the width is known), and ended by the watchdog at the wrapper's next
-        # cycle: getState right after the call may find it moving or already alarmed
+        # the obstruction
+        assert blocked["answer"]["id"] == 0 and blocked["moving_state"] == MOVING, blocked
+        assert blocked_end["state"] == ALARMED, blocked_end
+        (alarm,) = alarms2["alarms"]
+        assert (alarm["code"], alarm["type"]) == (codes.Reason.OBSTRUCTION, "WARNING"), alarm
+        assert "obstruction" in alarm["description"]
+        assert clear2["answer"]["id"] == 0, clear2
+        assert "alarm %d cleared" % codes.Reason.OBSTRUCTION in clear2["answer"]["comment"]
+        assert after["alarms"] == [], after
+        # the watchdog: the close is accepted (the width is known) and ended at the
+        # wrapper's next cycle, so getState right after the call finds it moving or alarmed
         assert held["answer"]["id"] == 0 and held["moving_state"] in (MOVING, ALARMED), held
-        assert held_end["step"] == "close settled" and held_end["state"] == ALARMED, held_end
+        assert held_end["state"] == ALARMED, held_end
         (alarm,) = alarms["alarms"]
         assert (alarm["code"], alarm["type"]) == (codes.Reason.WATCHDOG, "FAULT"), alarm
         assert "watchdog" in alarm["description"]
-        assert clear["answer"]["id"] == 0 and "cleared" in clear["answer"]["comment"], clear
-        assert after["alarms"] == [], after
+        assert "alarm %d cleared" % codes.Reason.WATCHDOG in clear["answer"]["comment"]
     finally:
         status_tap.close()
     return time.monotonic() - started

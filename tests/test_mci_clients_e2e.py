@@ -4,8 +4,9 @@ whose consumers are named as RTCBuilder names them (``JARA_ARM_ManipulatorCommon
 as the interfaces are (``ManipulatorCommon...``), wired by stock rtcon with the client
 first. Each moves the gripper to 35 mm with moveGripper(50), closes it on the 30 mm object
 and opens it, through its own consumers; MCI Common answers getManipInfo, getState while
-moving, and, for a close while the unit is held (SIGSTOP, longer than width_timeout), the
-watchdog's alarm until clearAlarms. The checks: mci_clients.py (also run on OpenRTM-aist-Python,
+moving, the watchdog's alarm for a close while the unit is held (SIGSTOP, longer than
+width_timeout) and the obstruction's for an opening after rtdis took the unit's commands
+away, each until clearAlarms. The checks: mci_clients.py (also run on OpenRTM-aist-Python,
 test_openrtm_interfaces.py)."""
 import pytest
 

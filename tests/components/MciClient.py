@@ -19,7 +19,7 @@ parameter (a comma list) in order, one call per cycle, and prints one line per s
 - ``move50``, ``close``, ``open``: moveGripper(50), closeGripper, openGripper, then getState
   every cycle until the moving bit is clear: ``moving_state`` is the first word read after
   the call, ``state`` the word the motion ended with;
-- ``pause``: one second without calls.
+- ``pause``: 1.5 s without calls (time for the test to act on the system).
 
 After the last step it prints ``{"step": "done"}``. A call that raises is printed as
 ``failed`` and tried again the next cycle.
@@ -33,6 +33,7 @@ from rh_idl import JARA_ARM
 from rtmlite.runtime import RTC, OpenRTM_aist, run_standalone
 
 MOVING = 0x02
+PAUSE = 1.5
 SETTLE_TIMEOUT = 30.0
 MOTIONS = {"move50": ("moveGripper", (50,)), "close": ("closeGripper", ()),
            "open": ("openGripper", ())}
@@ -112,7 +113,7 @@ class MciClient(OpenRTM_aist.DataFlowComponentBase):
         now = time.monotonic()
         if step == "pause":
             if self._settling is None:
-                self._settling, self._until = ("pause", now), now + 1.0
+                self._settling, self._until = ("pause", now), now + PAUSE
                 self._print(n=n, step=step)
             if now < self._until:
                 return False
