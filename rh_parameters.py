@@ -106,7 +106,8 @@ _jointnum = Range(lower=1, lower_included=True, upper=rh.MAX_JOINTNUM, integer=T
 _unit = Choice("length unit", tuple(u.value for u in rh.LengthUnit), convert=rh.LengthUnit)
 
 OPTIONAL_INTERFACES = ("gripper", "mci")
-"""What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle)."""
+"""What ``interfaces`` may list: RTC::Gripper (+ GripperState), JARA's MCI (Middle and
+Common)."""
 _interfaces = Choice("interface", OPTIONAL_INTERFACES, many=True)
 
 
@@ -262,7 +263,8 @@ PARAMETERS: tuple[Param, ...] = (
           "gives none)" % rh.GRIPPER_SPEED_LIMIT_M_S),
     Param("interfaces", "string", ",".join(OPTIONAL_INTERFACES), "-", "init", _interfaces,
           "interfaces offered beside the spec's: gripper (RTC::Gripper port Gripper, "
-          "OutPort GripperState), mci (JARA MCI port ManipulatorCommonInterface_Middle); "
+          "OutPort GripperState), mci (JARA MCI ports ManipulatorCommonInterface_Middle and "
+          "_Common); "
           "none for neither", widget="checkbox"),
 )
 PARAMETER_NAMES = tuple(p.name for p in PARAMETERS)

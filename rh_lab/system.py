@@ -33,7 +33,7 @@ from rh_client.errors import RTCError
 from rh_client.naming import DEFAULT_NAMING, Naming, naming_answers
 from rh_client.orb import LOOPBACK, get_orb
 from rh_client.ports import DATA_TYPE
-from rh_hardware import GRIPPER_PORT, MCI_PORT, SERVICE_PORT
+from rh_hardware import GRIPPER_PORT, MCI_COMMON_PORT, MCI_PORT, SERVICE_PORT
 from rh_lab import rtcconf
 from rh_lab.processes import NamingService, Process, child_env, rtshell, wait_until
 
@@ -78,7 +78,7 @@ def members(object_width=0.03, pattern="sine", overrides=None):
     group = [
         Member("RH_HandCtrlWrapper", "RH_HandCtrlWrapper", "Manipulator", WRAPPER,
                ["JointVel", "ThPos"], ["Th", "JointGripVel", "GripperStatus", "GripperState"],
-               [SERVICE_PORT, GRIPPER_PORT, MCI_PORT],
+               [SERVICE_PORT, GRIPPER_PORT, MCI_PORT, MCI_COMMON_PORT],
                conf_file="RH_HandCtrlWrapper.conf",
                config=TOLERANT[WRAPPER]),
         Member("rh_sim.RHUnitSim", "RHUnitSim", "Simulator", UNIT, ["JointGripVel"], ["ThPos"],

@@ -299,12 +299,13 @@ def _gripper(naming, *args):
 
 def test_one_profile_sweep_with_both_peers_hung_answers_at_once(processes, naming, tmp_path):
     """RTSystemEditor's poll and rtls -l: get_port_profile and get_connector_profiles on
-    each of the wrapper's nine ports while RMRC and the unit are both stopped (SIGSTOP).
+    each of the wrapper's ports (nine in issue 20, ten with MCI Common) while RMRC and the
+    unit are both stopped (SIGSTOP).
     Each call used to wait 0.5 s for the dead-peer check of a port with a hung peer (2 s a
     sweep); the check now runs in the background and every call answers at once."""
     wrapper, unit, rmrc = _the_system(processes, naming, tmp_path)
     ports = wrapper.rtc.get_ports()
-    assert len(ports) == 9
+    assert len(ports) >= 9
     for port in ports:
         omniORB.setClientCallTimeout(port, 5000)
     took = []
@@ -315,7 +316,8 @@ def test_one_profile_sweep_with_both_peers_hung_answers_at_once(processes, namin
                 port.get_port_profile()
                 port.get_connector_profiles()
             took.append(time.monotonic() - started)
-    print("\nprofile sweep of 9 ports, both peers hung: %s s" % ", ".join("%.3f" % t for t in took))
+    print("\nprofile sweep of %d ports, both peers hung: %s s"
+          % (len(ports), ", ".join("%.3f" % t for t in took)))
     assert max(took) <= 1.0
 
 
