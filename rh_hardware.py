@@ -33,7 +33,7 @@ __all__ = [
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
     "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MCI_INSTANCE", "MCI_PORT", "MCI_TYPE",
     "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_TYPE",
-    "STATE_PORT",
+    "STATE_PORT", "DATA_PORTS", "DataPort", "SERVICE_PORTS", "ServicePort",
     "check_finite", "check_jointnum", "check_length",
     "check_magnitude", "check_width", "join_joint_grip_vel", "join_thpos", "joints_for",
     "split_joint_grip_vel", "split_thpos",
@@ -177,6 +177,62 @@ MCI_PORT = "ManipulatorCommonInterface_Middle"
 """The JARA MCI Middle provider's port (beyond the spec)."""
 MCI_TYPE = "JARA_ARM::ManipulatorCommonInterface_Middle"
 MCI_INSTANCE = "ManipulatorCommonInterface_Middle"
+
+
+@dataclass(frozen=True)
+class ServicePort:
+    """A provided service port as data: its name, the interface's type name, the instance
+    names its provider is published under (the first is the main one), the IDL file that
+    declares the interface (in ``idl/``), and the ``interfaces`` option that offers it
+    (None: always, the spec's)."""
+
+    name: str
+    type_name: str
+    instances: tuple[str, ...]
+    idl_file: str
+    offered_by: str | None
+
+
+SERVICE_PORTS: tuple[ServicePort, ...] = (
+    ServicePort(SERVICE_PORT, SERVICE_TYPE, (SERVICE_INSTANCE,), "ComToolCtrl.idl", None),
+    ServicePort(GRIPPER_PORT, GRIPPER_TYPE, (GRIPPER_INSTANCE,), "Gripper.idl", "gripper"),
+    ServicePort(MCI_PORT, MCI_TYPE, (MCI_INSTANCE,), "ManipulatorCommonInterface_Middle.idl",
+                "mci"),
+)
+"""The component's service ports, in the order it registers them (for RTC.xml and the
+tools)."""
+
+
+@dataclass(frozen=True)
+class DataPort:
+    """A data port as data: its name, ``"in"`` or ``"out"``, the OpenRTM data type, its
+    length (``n`` = jointnum; ``-`` for a type that is not a sequence), what it carries,
+    and the ``interfaces`` option that offers it (None: always)."""
+
+    name: str
+    direction: str
+    type_name: str
+    length: str
+    description: str
+    offered_by: str | None = None
+
+
+DATA_PORTS: tuple[DataPort, ...] = (
+    DataPort("JointVel", "in", "RTC::TimedDoubleSeq", "n",
+             "joint angular velocities [rad/s], from RMRC"),
+    DataPort("ThPos", "in", "RTC::TimedDoubleSeq", "n+1",
+             "joint angles J1..Jn [rad], then the gripper opening width [length_unit]"),
+    DataPort("Th", "out", "RTC::TimedDoubleSeq", "n",
+             "the joint angles of the newest valid ThPos, with its timestamp (to RMRC)"),
+    DataPort("JointGripVel", "out", "RTC::TimedDoubleSeq", "n+1",
+             "the joint velocities of the newest valid JointVel, then the gripper open/close "
+             "velocity [length_unit/s] (+ opens)"),
+    DataPort("GripperStatus", "out", "RTC::TimedDoubleSeq", "5",
+             "mode, condition, width (-1 unknown), held width (0 none), reason"),
+    DataPort(STATE_PORT, "out", "RTC::GripperState", "-",
+             "OpenRTM's RTC::GripperState, written with GripperStatus", "gripper"),
+)
+"""The component's data ports, in the order it adds them (for RTC.xml and the tools)."""
 
 
 # --- port layouts (pure) --------------------------------------------------------------
