@@ -5,9 +5,14 @@ the build (never kept by hand), into the package ``rh_idl``. Types that rtctree-
 already ships with its stubs (OpenRTM's BasicDataType, ExtendedDataTypes and
 InterfaceDataTypes: RTC::Time, RTC::GripperGeometry, RTC::GripperState, ...) are
 included from rtctree's idl directory and used from ``rtctree.rtc``, not declared again.
+
+The files of a component directory (rtc.conf, RH_HandCtrlWrapper.conf, RTC.xml, idl/) are
+copied into the built package ``rh_tools/component/``, where ``rh-handctrlwrapper --init``
+finds them in an installed wheel (:func:`component_data`).
 """
 import importlib.util
 import os
+import shutil
 
 from setuptools import setup
 from setuptools.command.build_py import build_py
@@ -17,6 +22,9 @@ ROOT = os.path.dirname(os.path.abspath(__file__))
 IDL_FILES = [os.path.join("idl", name) for name in (
     "ComToolCtrl.idl", "Gripper.idl", "ManipulatorCommonInterface_DataTypes.idl",
     "ManipulatorCommonInterface_Middle.idl")]
+COMPONENT_FILES = ["rtc.conf", "RH_HandCtrlWrapper.conf", "RTC.xml"] + IDL_FILES
+COMPONENT_DATA = os.path.join("rh_tools", "component")   # in the built package only
+VERSION = "0.1.0"   # the one version number of the distribution
 STUB_PACKAGE = "rh_idl"
 STUB_MODULES = ("_GlobalIDL", "RTC", "JARA_ARM")   # one package (and its __POA) per IDL module
 RTCTREE_IDL = ("BasicDataType", "ExtendedDataTypes", "InterfaceDataTypes")
@@ -43,12 +51,23 @@ def generate_stubs(target_dir):
             raise RuntimeError("omniidl failed on %s (exit %s)" % (idl_file, status))
 
 
+def component_data(build_lib):
+    """Copy the component directory's files into build_lib/rh_tools/component/."""
+    for name in COMPONENT_FILES:
+        target = os.path.join(build_lib, COMPONENT_DATA, name)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        shutil.copyfile(os.path.join(ROOT, name), target)
+
+
 class BuildPyWithStubs(build_py):
-    """build_py that first generates the IDL stubs into the source tree."""
+    """build_py that first generates the IDL stubs into the source tree, and adds the
+    component directory's files to the built package."""
 
     def run(self):
         generate_stubs(ROOT)
         super().run()
+        if not self.editable_mode:   # an editable install finds them in the checkout
+            component_data(self.build_lib)
 
 
 class EggInfoWithStubs(egg_info):
@@ -65,18 +84,42 @@ TEST = ["pytest", "pytest-timeout", "hypothesis"] + DEMO + BENCH   # the suite r
 CHECKS = ["ruff", "mypy"]
 EXTRAS = {"demo": DEMO, "bench": BENCH, "test": TEST, "dev": TEST + CHECKS}
 
+with open(os.path.join(ROOT, "README.md"), encoding="utf-8") as readme:
+    LONG_DESCRIPTION = readme.read()
+
 setup(
     name="rh-handctrlwrapper",
-    version="0.1.0",
+    version=VERSION,
     description="RH_HandCtrlWrapper: gripper open/close velocity RT-Component for the NEDO RH arm",
+    long_description=LONG_DESCRIPTION,
+    long_description_content_type="text/markdown",
+    author="RH_HandCtrlWrapper developers",
+    license="MIT",
+    license_files=["LICENSE"],
+    keywords=["OpenRTM", "RT-Component", "RTM", "gripper", "robot arm", "CORBA"],
+    classifiers=[
+        "Development Status :: 4 - Beta",
+        "Intended Audience :: Developers",
+        "Intended Audience :: Science/Research",
+        "Natural Language :: English",
+        "Natural Language :: Japanese",
+        "Operating System :: POSIX :: Linux",
+        "Programming Language :: Python :: 3",
+        "Programming Language :: Python :: 3 :: Only",
+        "Programming Language :: Python :: 3.10",
+        "Programming Language :: Python :: 3.11",
+        "Programming Language :: Python :: 3.12",
+        "Topic :: Scientific/Engineering",
+        "Topic :: Software Development :: Embedded Systems",
+        "Topic :: System :: Hardware :: Hardware Drivers",
+    ],
     python_requires=">=3.10",
     py_modules=["RH_HandCtrlWrapper", "gripper_logic", "rh_data_path", "rh_hardware",
                 "rh_parameters", "rh_services", "rh_unit"],
-    packages=["rtmlite", "rh_sim", "rh_client", STUB_PACKAGE] + [
+    packages=["rtmlite", "rh_sim", "rh_client", "rh_tools", STUB_PACKAGE] + [
         "%s.%s%s" % (STUB_PACKAGE, module, poa) for module in STUB_MODULES
         for poa in ("", "__POA")],
     package_data={"rtmlite": ["README.md"]},
-    data_files=[("share/rh-handctrlwrapper", ["rtc.conf", "RH_HandCtrlWrapper.conf"] + IDL_FILES)],
     cmdclass={"build_py": BuildPyWithStubs, "egg_info": EggInfoWithStubs},
     install_requires=[
         "jeteve-omniorb>=4.3.3",
@@ -89,6 +132,7 @@ setup(
     entry_points={
         "console_scripts": [
             "rtmlite-rtcd = rtmlite.rtcd:run",
+            "rh-handctrlwrapper = rh_tools.rh_handctrlwrapper:run",
             "rh-gripper = rh_client.cli:main",
             "rh-supervise = rh_client.supervise:main",
             "rh-demo = rh_client.demo:main",
