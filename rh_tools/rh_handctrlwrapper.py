@@ -29,14 +29,22 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TextIO
 
+from rh_client.exitcodes import ExitCodes
+
+EXIT = ExitCodes(
+    ("ok", 0, "done (the manager ended, or --init wrote DIR)"),
+    ("failed", 1, "--init wrote nothing (a file exists and no --force; or a file cannot be "
+                  "found, read or written)"),
+    ("usage", 2, "bad options"),
+)
+__doc__ += "\n" + EXIT.docstring()
+
 PROG = "rh-handctrlwrapper"
 MODULE = "RH_HandCtrlWrapper"
 CONF_FILE = MODULE + ".conf"
 CONF_KEY = "Manipulator.%s.config_file" % MODULE
 LOAD_PATH_KEY = "manager.modules.load_path"
 TOP_FILES = ("rtc.conf", CONF_FILE, "RTC.xml")
-
-EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 MANAGER_OPTIONS = """\
 manager options (OpenRTM's, passed on as they are):
@@ -93,20 +101,19 @@ def rtc_conf_text(template: str, directory: Path, load_path: Path) -> str:
 
 def init_directory(directory: str | os.PathLike[str], force: bool = False,
                    out: TextIO = sys.stdout, err: TextIO = sys.stderr) -> int:
-    """Write the component directory; EXIT_OK, or EXIT_FAILED (nothing written) when a file
-    exists and ``force`` is not given, or a file cannot be written."""
+    """Write the component directory; the exit status (:data:`EXIT`)."""
     target = Path(directory).expanduser().absolute()
     try:
         sources = component_files()
         load_path = module_directory()
     except FileNotFoundError as error:
         print("%s: %s" % (PROG, error), file=err)
-        return EXIT_FAILED
+        return EXIT["failed"]
     existing = [name for name in sources if (target / name).exists()]
     if existing and not force:
         print("%s: %s already holds %s; nothing written (--force replaces them)"
               % (PROG, target, ", ".join(existing)), file=err)
-        return EXIT_FAILED
+        return EXIT["failed"]
     try:
         for name, source in sources.items():
             path = target / name
@@ -118,7 +125,7 @@ def init_directory(directory: str | os.PathLike[str], force: bool = False,
             print("wrote %s" % path, file=out)
     except OSError as error:
         print("%s: %s" % (PROG, error), file=err)
-        return EXIT_FAILED
+        return EXIT["failed"]
     conf = target / "rtc.conf"
     print("\nThe component registers at the naming service rtc.conf names "
           "(corba.nameservers, 127.0.0.1:2809); start one first, or add "
@@ -126,15 +133,18 @@ def init_directory(directory: str | os.PathLike[str], force: bool = False,
           "  rtmlite-rtcd -f %s\n"
           "or, with OpenRTM-aist-Python installed:\n"
           "  cd %s && rtcd2_python -f rtc.conf" % (conf, target), file=out)
-    return EXIT_OK
+    return EXIT["ok"]
 
 
-def _init_parser() -> argparse.ArgumentParser:
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``--init`` (the manager's options are the manager's own)."""
     parser = argparse.ArgumentParser(
         prog=PROG, formatter_class=argparse.RawDescriptionHelpFormatter,
+        usage="%(prog)s [-f FILE] [-o KEY:VALUE ...] [-p PORT] [-a] [-d] [-i]\n"
+              "       %(prog)s --init DIR [--force]",
         description="Run RH_HandCtrlWrapper standalone (the manager options below), or write "
                     "a directory to run it from (--init).",
-        epilog=MANAGER_OPTIONS)
+        epilog=MANAGER_OPTIONS + "\n" + EXIT.sentence())
     parser.add_argument("--init", metavar="DIR", required=True,
                         help="write DIR/rtc.conf, DIR/%s, DIR/RTC.xml and DIR/idl/" % CONF_FILE)
     parser.add_argument("--force", action="store_true",
@@ -155,23 +165,28 @@ def main(argv: Sequence[str] | None = None, out: TextIO = sys.stdout,
     """``--init`` (and ``-h``, ``--version``) here; anything else is the manager's."""
     args = list(sys.argv[1:] if argv is None else argv)
     if any(arg == "--init" or arg.startswith("--init=") for arg in args):
-        parser = _init_parser()
+        parser = build_parser()
         try:
             options = parser.parse_args(args)
         except SystemExit as stop:
-            return EXIT_USAGE if stop.code else EXIT_OK
+            return EXIT["usage"] if stop.code else EXIT["ok"]
         return init_directory(options.init, options.force, out, err)
     if args and args[0] in ("-h", "--help"):
-        _init_parser().print_help(out)
-        return EXIT_OK
+        build_parser().print_help(out)
+        return EXIT["ok"]
     if args and args[0] == "--version":
         print("%s %s" % (PROG, _version()), file=out)
-        return EXIT_OK
+        return EXIT["ok"]
     if "--force" in args:
         print("%s: --force goes with --init DIR" % PROG, file=err)
-        return EXIT_USAGE
+        return EXIT["usage"]
     import RH_HandCtrlWrapper
-    return RH_HandCtrlWrapper.main([PROG] + args)
+    from rtmlite.managerconfig import ConfigError
+    try:
+        return RH_HandCtrlWrapper.main([PROG] + args)
+    except ConfigError as error:        # rtmlite's: a bad option or rtc.conf value
+        print("%s: %s" % (PROG, error), file=err)
+        return EXIT["usage"]
 
 
 def run() -> None:
