@@ -152,6 +152,23 @@ def test_init_writes_the_component_directory(installed):
     assert "wrote" not in again.stdout
 
 
+def test_every_console_script_of_the_wheel_runs_from_it(installed):
+    """Each command's --help (rtmlite-rtcd: a bad option, which its manager refuses with 2)
+    runs from the venv alone: nothing it imports is missing from the wheel."""
+    venv = installed[0]
+    dist = next(metadata.distributions(name="rh-handctrlwrapper",
+                                       path=[_site_packages(venv)]))
+    scripts = [ep.name for ep in dist.entry_points if ep.group == "console_scripts"]
+    assert "rh-handctrlwrapper" in scripts and "rtmlite-rtcd" in scripts
+    for name in scripts:
+        argv = [os.path.join(venv, "bin", name), "-Z" if name == "rtmlite-rtcd" else "--help"]
+        result = subprocess.run(argv, capture_output=True, text=True, cwd="/", timeout=60,
+                                env=_clean_env(venv))
+        assert result.returncode == (2 if name == "rtmlite-rtcd" else 0), \
+            (name, result.stdout, result.stderr)
+        assert "Traceback" not in result.stderr, (name, result.stderr)
+
+
 def _active(naming, path, timeout=30.0):
     """Wait until the component is bound at ``path``, rtact it, and wait until ACTIVE."""
     from rtctree.rtc import RTC
