@@ -110,23 +110,15 @@ def constraint(parent, check: str) -> None:
 
 # --- the sources -------------------------------------------------------------------------
 
-def read_rtc_conf(path: str) -> dict[str, str]:
-    keys = {}
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            key, sep, value = line.partition(":")
-            if sep and not line.lstrip().startswith(("#", "!")):
-                keys[key.strip()] = value.strip()
-    return keys
-
-
 def _sources():
     sys.path.insert(0, REPO)
     import RH_HandCtrlWrapper as component
     import rh_hardware
     import rh_parameters
+    from rh_lab import rtcconf
     from rtmlite.runtime import OpenRTM_aist
-    return component, rh_hardware, rh_parameters, OpenRTM_aist.DataFlowComponentBase
+    return (component, rh_hardware, rh_parameters, OpenRTM_aist.DataFlowComponentBase,
+            rtcconf.read(os.path.join(REPO, "rtc.conf")))
 
 
 def implemented_actions(cls, base) -> dict[str, bool]:
@@ -146,10 +138,9 @@ def _unit(unit: str) -> str:
 # --- the profile -------------------------------------------------------------------------
 
 def profile_tree(update_date: str) -> ET.Element:
-    component, rh, params, base = _sources()
+    component, rh, params, base, conf = _sources()
     spec = component.rh_handctrlwrapper_spec
     info = dict(zip(spec[0::2], spec[1::2], strict=False))   # the list ends in ""
-    conf = read_rtc_conf(os.path.join(REPO, "rtc.conf"))
     name, vendor, category, version = (info["type_name"], info["vendor"], info["category"],
                                        info["version"])
     root = element(None, "rtc:RtcProfile", [

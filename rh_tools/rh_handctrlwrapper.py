@@ -191,13 +191,12 @@ def main(argv: Sequence[str] | None = None, out: TextIO = sys.stdout,
 
 def run() -> None:
     """Console-script entry: main(), then leave without interpreter teardown, as
-    rtmlite-rtcd does (:func:`rtmlite.rtcd.run`): the manager has shut down by then, and
-    omniORB's threads being reaped at teardown can turn that clean end into SIGABRT."""
+    rtmlite-rtcd does: the manager has shut down by then, and omniORB's threads being
+    reaped at teardown can turn that clean end into SIGABRT."""
     status = main()
     logging.shutdown()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(status)
+    from rh_client.orb import exit_process  # omniORB only now: main() may not need it
+    exit_process(status)
 
 
 if __name__ == "__main__":

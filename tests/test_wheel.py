@@ -24,8 +24,8 @@ from importlib import metadata
 import pytest
 
 import rtsupport
+from openrtm_mixed import OPENRTM_PYTHON, RTCD
 
-OPENRTM_PYTHON = os.environ.get("RH_OPENRTM_PYTHON") or "/opt/openrtm-venv/bin/python"
 INSTANCE = "RH_HandCtrlWrapper0"
 HOST_CONTEXT = os.uname().nodename + ".host_cxt"     # rtc.conf's %h.host_cxt/%n.rtc
 _REQUIREMENT = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*)")
@@ -237,19 +237,11 @@ def _openrtm_paths():
     return result.stdout.strip().split(os.pathsep)
 
 
-def _rtcd2():
-    for name in ("rtcd2_python", "rtcd_python"):
-        path = os.path.join(os.path.dirname(OPENRTM_PYTHON), name)
-        if os.path.exists(path):
-            return path
-    return None
-
-
 @pytest.mark.openrtm
 def test_upstream_rtcd_runs_the_installed_component_in_its_directory(
         installed, fresh_naming_service, processes):
     paths = _openrtm_paths()
-    if isinstance(paths, str) or not _rtcd2():
+    if isinstance(paths, str) or not RTCD:
         pytest.skip("opt-in test of upstream OpenRTM-aist-Python's rtcd: %s" % (
             paths if isinstance(paths, str) else "no rtcd2_python beside " + OPENRTM_PYTHON))
     venv, directory, _, _ = installed
@@ -259,7 +251,7 @@ def test_upstream_rtcd_runs_the_installed_component_in_its_directory(
     python = os.path.join(venv, "bin", "python")
     env = _clean_env(venv)
     started = time.monotonic()
-    proc, rtc = _serve(processes, [python, _rtcd2(), "-f", "rtc.conf"], naming, env,
+    proc, rtc = _serve(processes, [python, RTCD, "-f", "rtc.conf"], naming, env,
                        directory)
     print("rtcd2_python: registered and active after %.1f s" % (time.monotonic() - started))
     assert "ComRHHandWrap" in {p.get_port_profile().name.split(".", 1)[1]
