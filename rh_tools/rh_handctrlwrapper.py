@@ -10,12 +10,12 @@ directory.
 
 ``--init DIR`` writes a component directory as RTCBuilder lays one out: ``rtc.conf``,
 ``RH_HandCtrlWrapper.conf``, ``RTC.xml`` and ``idl/``. Its rtc.conf names the installed
-module's directory as ``manager.modules.load_path`` and the configuration file by its
-absolute path, so ``rtmlite-rtcd -f DIR/rtc.conf`` and ``rh-handctrlwrapper -f
-DIR/rtc.conf`` work from any working directory, and OpenRTM-aist-Python's
-``rtcd_python``/``rtcd2_python -f rtc.conf`` in DIR (OpenRTM's loader searches the
-working directory first, recursively: run it where that is quick, as in DIR). A file that
-exists is never replaced without ``--force``.
+module's directory as ``manager.modules.load_path`` and as OpenRTM's
+``manager.modules.Python.load_paths`` (which OpenRTM searches first; left empty, it walks
+the working directory recursively), and the configuration file by its absolute path. So
+``rtmlite-rtcd -f DIR/rtc.conf``, ``rh-handctrlwrapper -f DIR/rtc.conf`` and
+OpenRTM-aist-Python's ``rtcd_python``/``rtcd2_python -f DIR/rtc.conf`` work from any
+working directory. A file that exists is never replaced without ``--force``.
 """
 from __future__ import annotations
 
@@ -44,6 +44,7 @@ MODULE = "RH_HandCtrlWrapper"
 CONF_FILE = MODULE + ".conf"
 CONF_KEY = "Manipulator.%s.config_file" % MODULE
 LOAD_PATH_KEY = "manager.modules.load_path"
+PYTHON_LOAD_PATHS_KEY = "manager.modules.Python.load_paths"   # OpenRTM's, searched first
 TOP_FILES = ("rtc.conf", CONF_FILE, "RTC.xml")
 
 MANAGER_OPTIONS = """\
@@ -85,15 +86,19 @@ def rtc_conf_text(template: str, directory: Path, load_path: Path) -> str:
         lines.pop(0)                                  # the checkout's own header
     header = ["# rtc.conf for the installed RH_HandCtrlWrapper, written by `%s --init`." % PROG,
               "# OpenRTM-aist keys only, read alike by OpenRTM's rtcd_python / rtcd2_python",
-              "# (run it in this directory) and by rtmlite-rtcd or %s -f (from any" % PROG,
-              "# directory). The module is the installed one (manager.modules.load_path); the",
-              "# configuration file is this directory's."]
+              "# and by rtmlite-rtcd or %s -f, from any directory. The module is the" % PROG,
+              "# installed one: OpenRTM searches manager.modules.Python.load_paths first (empty,",
+              "# it would walk the working directory recursively), rtmlite and OpenRTM then",
+              "# manager.modules.load_path. The configuration file is this directory's."]
     replaced = {LOAD_PATH_KEY: str(load_path), CONF_KEY: str(directory / CONF_FILE)}
     body = []
     for line in lines:
         key = line.partition(":")[0].strip()
         if key in replaced and not line.lstrip().startswith("#"):
             line = "%s: %s" % (key, replaced.pop(key))
+            if key == LOAD_PATH_KEY:
+                body.append(line)
+                line = "%s: %s" % (PYTHON_LOAD_PATHS_KEY, load_path)
         body.append(line)
     body += ["%s: %s" % item for item in replaced.items()]   # keys the template lacked
     return "\n".join(header + body) + "\n"
@@ -127,12 +132,11 @@ def init_directory(directory: str | os.PathLike[str], force: bool = False,
         print("%s: %s" % (PROG, error), file=err)
         return EXIT["failed"]
     conf = target / "rtc.conf"
-    print("\nThe component registers at the naming service rtc.conf names "
-          "(corba.nameservers, 127.0.0.1:2809); start one first, or add "
-          "-o corba.nameservers:HOST:PORT. Next:\n"
+    print("\nThe component registers at the naming service of rtc.conf (corba.nameservers:\n"
+          "127.0.0.1:2809): start one first, or add -o corba.nameservers:HOST:PORT. Next:\n"
           "  rtmlite-rtcd -f %s\n"
           "or, with OpenRTM-aist-Python installed:\n"
-          "  cd %s && rtcd2_python -f rtc.conf" % (conf, target), file=out)
+          "  rtcd2_python -f %s" % (conf, conf), file=out)
     return EXIT["ok"]
 
 

@@ -3,8 +3,8 @@ built by ``pip wheel . --no-deps`` from a copy of the tree as git sees it (no rh
 build/), installed into a fresh venv with no checkout on its path, ``rh-handctrlwrapper
 --init DIR``, then from ``/`` ``rtmlite-rtcd -f DIR/rtc.conf`` and ``rh-handctrlwrapper -f
 DIR/rtc.conf``: each registers the component in a naming service of the test's own, and
-rtact activates it. Opt-in: upstream OpenRTM-aist-Python's rtcd2_python, run in DIR,
-runs the installed component (skipped when ``/opt/openrtm-venv`` or ``$RH_OPENRTM_PYTHON``
+rtact activates it. Opt-in: upstream OpenRTM-aist-Python's rtcd2_python, run in DIR and
+from ``/``, runs the installed component (skipped when ``/opt/openrtm-venv`` or ``$RH_OPENRTM_PYTHON``
 cannot import OpenRTM_aist).
 
 The venv's third-party dependencies are those of the test's own environment, the same
@@ -143,6 +143,7 @@ def test_init_writes_the_component_directory(installed):
         conf = dict(line.split(": ", 1) for line in f.read().splitlines()
                     if line and not line.startswith("#"))
     assert conf["manager.modules.load_path"] == _site_packages(venv)
+    assert conf["manager.modules.Python.load_paths"] == _site_packages(venv)
     assert conf["Manipulator.RH_HandCtrlWrapper.config_file"] == \
         os.path.join(directory, "RH_HandCtrlWrapper.conf")
     again = subprocess.run([os.path.join(venv, "bin", "rh-handctrlwrapper"), "--init",
@@ -238,8 +239,12 @@ def _openrtm_paths():
 
 
 @pytest.mark.openrtm
-def test_upstream_rtcd_runs_the_installed_component_in_its_directory(
-        installed, fresh_naming_service, processes):
+@pytest.mark.parametrize("where", ["DIR", "/"])
+def test_upstream_rtcd_runs_the_installed_component(installed, where, fresh_naming_service,
+                                                    processes):
+    """rtcd2_python -f rtc.conf in DIR (the issue's case), and -f DIR/rtc.conf from /: the
+    module is found directly in manager.modules.Python.load_paths, before OpenRTM would
+    walk the working directory."""
     paths = _openrtm_paths()
     if isinstance(paths, str) or not RTCD:
         pytest.skip("opt-in test of upstream OpenRTM-aist-Python's rtcd: %s" % (
@@ -251,9 +256,11 @@ def test_upstream_rtcd_runs_the_installed_component_in_its_directory(
     python = os.path.join(venv, "bin", "python")
     env = _clean_env(venv)
     started = time.monotonic()
-    proc, rtc = _serve(processes, [python, RTCD, "-f", "rtc.conf"], naming, env,
-                       directory)
-    print("rtcd2_python: registered and active after %.1f s" % (time.monotonic() - started))
+    conf, cwd = ("rtc.conf", directory) if where == "DIR" else \
+        (os.path.join(directory, "rtc.conf"), "/")
+    proc, rtc = _serve(processes, [python, RTCD, "-f", conf], naming, env, cwd)
+    print("rtcd2_python in %s: registered and active after %.1f s"
+          % (where, time.monotonic() - started))
     assert "ComRHHandWrap" in {p.get_port_profile().name.split(".", 1)[1]
                                for p in rtc.get_ports()}
     rtsupport.rtshell("rtexit", "/%s/%s/%s.rtc" % (naming, HOST_CONTEXT, INSTANCE),

@@ -1,5 +1,5 @@
 """``rh-handctrlwrapper --init DIR`` in this process: what it writes, the rtc.conf keys it
-makes absolute, that it never replaces a file without --force, and its usage statuses.
+sets to absolute paths, that it never replaces a file without --force, and its usage statuses.
 (The installed command, run as a user runs it: tests/test_wheel.py.)"""
 import io
 import os
@@ -37,7 +37,9 @@ def test_it_writes_the_component_directory_and_says_what_to_run(tmp_path):
     assert keys["manager.modules.load_path"] == REPO          # where the module is (editable)
     assert keys["Manipulator.RH_HandCtrlWrapper.config_file"] == \
         str(target / "RH_HandCtrlWrapper.conf")
-    changed = {"manager.modules.load_path", "Manipulator.RH_HandCtrlWrapper.config_file"}
+    assert keys["manager.modules.Python.load_paths"] == REPO   # OpenRTM: searched first
+    changed = {"manager.modules.load_path", "manager.modules.Python.load_paths",
+               "Manipulator.RH_HandCtrlWrapper.config_file"}
     assert {k: v for k, v in keys.items() if k not in changed} == \
         {k: v for k, v in committed.items() if k not in changed}
 
