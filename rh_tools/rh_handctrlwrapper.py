@@ -33,8 +33,8 @@ from rh_client.exitcodes import ExitCodes
 
 EXIT = ExitCodes(
     ("ok", 0, "done (the manager ended, or --init wrote DIR)"),
-    ("failed", 1, "--init wrote nothing (a file exists and no --force; or a file cannot be "
-                  "found, read or written)"),
+    ("failed", 1, "--init failed: a file exists and no --force (nothing written), or a file "
+                  "cannot be found, read or written"),
     ("usage", 2, "bad options"),
 )
 __doc__ += "\n" + EXIT.docstring()
