@@ -31,9 +31,9 @@ __all__ = [
     "GRIPPER_FINGER_THICKNESS_M", "GRIPPER_MAX_WIDTH_M", "GRIPPER_SPEED_LIMIT_M_S", "Joint",
     "LINK_LENGTHS_MM", "LengthUnit", "MAX_JOINTNUM", "PLAUSIBLE_ANGLE_RAD",
     "PLAUSIBLE_JOINT_SPEED_RAD_S", "PER_METRE", "PLAUSIBLE_WIDTH_MARGIN_M", "PortDataError",
-    "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE", "MANIPULATOR_MANUFACTURER",
-    "MANIPULATOR_TYPE", "MCI_COMMON_INSTANCES", "MCI_COMMON_PORT", "MCI_COMMON_TYPE",
-    "MCI_INSTANCE", "MCI_INSTANCES", "MCI_PORT", "MCI_TYPE",
+    "DATA_PORTS", "DataPort", "GRIPPER_INSTANCE", "GRIPPER_PORT", "GRIPPER_TYPE",
+    "MANIPULATOR_MANUFACTURER", "MANIPULATOR_TYPE", "MCI_COMMON_INSTANCES", "MCI_COMMON_PORT",
+    "MCI_COMMON_TYPE", "MCI_INSTANCE", "MCI_INSTANCES", "MCI_PORT", "MCI_TYPE",
     "RHHardwareError", "RH_JOINTS", "SERVICE_INSTANCE", "SERVICE_PORT", "SERVICE_PORTS",
     "SERVICE_TYPE", "STATE_PORT", "STATUS_PORT", "ServicePort",
     "check_finite", "check_jointnum", "check_length",
@@ -223,6 +223,38 @@ SERVICE_PORTS: tuple[ServicePort, ...] = (
 )
 """The component's service ports, in the order it registers them (for RTC.xml and the
 tools)."""
+
+
+@dataclass(frozen=True)
+class DataPort:
+    """A data port as data: its name, ``"in"`` or ``"out"``, the OpenRTM data type, its
+    length (``n`` = jointnum; ``-`` for a type that is not a sequence), what it carries,
+    and the ``interfaces`` option that offers it (None: always)."""
+
+    name: str
+    direction: str
+    type_name: str
+    length: str
+    description: str
+    offered_by: str | None = None
+
+
+DATA_PORTS: tuple[DataPort, ...] = (
+    DataPort("JointVel", "in", "RTC::TimedDoubleSeq", "n",
+             "joint angular velocities [rad/s], from RMRC"),
+    DataPort("ThPos", "in", "RTC::TimedDoubleSeq", "n+1",
+             "joint angles J1..Jn [rad], then the gripper opening width [length_unit]"),
+    DataPort("Th", "out", "RTC::TimedDoubleSeq", "n",
+             "the joint angles of the newest valid ThPos, with its timestamp (to RMRC)"),
+    DataPort("JointGripVel", "out", "RTC::TimedDoubleSeq", "n+1",
+             "the joint velocities of the newest valid JointVel, then the gripper open/close "
+             "velocity [length_unit/s] (+ opens)"),
+    DataPort(STATUS_PORT, "out", "RTC::TimedDoubleSeq", "5",
+             "mode, condition, width (-1 unknown), held width (0 none), reason"),
+    DataPort(STATE_PORT, "out", "RTC::GripperState", "-",
+             "OpenRTM's RTC::GripperState, written with GripperStatus", "gripper"),
+)
+"""The component's data ports, in the order it adds them (for RTC.xml and the tools)."""
 
 
 # --- port layouts (pure) --------------------------------------------------------------
