@@ -1,4 +1,4 @@
-"""JARA MCI clients of both namings against RH_HandCtrlWrapper, the way issue 20 found them:
+"""JARA MCI clients of both namings against RH_HandCtrlWrapper, as RTCBuilder generates them:
 the demo system's processes plus two client components (tests/components/MciClient.py)
 whose consumers are named as RTCBuilder names them (``JARA_ARM_ManipulatorCommon...``) and
 as the interfaces are (``ManipulatorCommon...``), wired by stock rtcon with the client

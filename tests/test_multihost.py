@@ -38,7 +38,7 @@ descheduling of a Python process on a two-core machine running the whole system.
 PROBE = os.path.join(rtsupport.REPO, "tests", "netprobe.py")
 RH_GRIPPER = os.path.join(rtsupport.BIN, "rh-gripper")
 RH_SUPERVISE = os.path.join(rtsupport.BIN, "rh-supervise")
-HEAL_WITHIN = 2.0   # s after the link is back: the bound for the supervisor
+HEAL_WITHIN = 2.0   # s after the link is back: the bound for the supervisor
 LINK_SPECS = ["%s.%s>%s.%s" % link for link in rhsystem.LINKS]
 
 

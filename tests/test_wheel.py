@@ -1,4 +1,4 @@
-"""The installed product, as a new user gets it (issue 19's "done when", in order): a wheel
+"""The installed product, as a new user gets it, step by step: a wheel
 built by ``pip wheel . --no-deps`` from a copy of the tree as git sees it (no rh_idl/, no
 build/), installed into a fresh venv with no checkout on its path, ``rh-handctrlwrapper
 --init DIR``, then from ``/`` ``rtmlite-rtcd -f DIR/rtc.conf`` and ``rh-handctrlwrapper -f
@@ -242,7 +242,7 @@ def _openrtm_paths():
 @pytest.mark.parametrize("where", ["DIR", "/"])
 def test_upstream_rtcd_runs_the_installed_component(installed, where, fresh_naming_service,
                                                     processes):
-    """rtcd2_python -f rtc.conf in DIR (the issue's case), and -f DIR/rtc.conf from /: the
+    """rtcd2_python -f rtc.conf in DIR (as an OpenRTM user runs it), and -f DIR/rtc.conf from /: the
     module is found directly in manager.modules.Python.load_paths, before OpenRTM would
     walk the working directory."""
     paths = _openrtm_paths()
