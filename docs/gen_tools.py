@@ -15,6 +15,7 @@ import sys
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS_MD = os.path.join(REPO, "docs", "tools.md")
 COMMANDS = {   # command -> its module in rh_tools
+    "rh-handctrlwrapper": "rh_tools.rh_handctrlwrapper",
     "rh-gripper": "rh_tools.rh_gripper",
     "rh-port": "rh_tools.rh_port",
     "rh-demo": "rh_tools.rh_demo",
