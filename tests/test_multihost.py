@@ -402,11 +402,11 @@ class TestOneSystem:
         assert not wired.wired(), wired.connectors()
 
     def test_after_the_outage_the_operators_rtcon_lines_wire_it_again(self, wired):
-        """Issue 20: the outage above can leave a half on a port whose disconnect
-        notification was lost (the wrapper's ThPos kept one, and ``rtcon U:ThPos W:ThPos``
-        from C was refused). The operator re-runs rtcon from C for each connection that is
-        gone: a port holding a dead half asks its peer, drops it and accepts; then close
-        and open complete. (The last test of the wired system.)"""
+        """The outage above can leave a half on a port whose disconnect notification was
+        lost (OpenRTM's rule then refuses ``rtcon U:ThPos W:ThPos`` from C). The operator
+        re-runs rtcon from C for each connection that is gone: a port holding a dead half
+        asks its peer, drops it and accepts; then close and open complete. (The last test
+        of the wired system.)"""
         halves = {link: (src, dst) for link, (src, dst) in wired.connectors().items()
                   if not set(src) & set(dst)}
         print("after the outage: %s" % ", ".join(

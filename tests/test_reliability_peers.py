@@ -299,10 +299,10 @@ def _gripper(naming, *args):
 
 def test_one_profile_sweep_with_both_peers_hung_answers_at_once(processes, naming, tmp_path):
     """RTSystemEditor's poll and rtls -l: get_port_profile and get_connector_profiles on
-    each of the wrapper's ports (nine in issue 20, ten with MCI Common) while RMRC and the
+    each of the wrapper's ports (ten, with both MCI ports) while RMRC and the
     unit are both stopped (SIGSTOP).
-    Each call used to wait 0.5 s for the dead-peer check of a port with a hung peer (2 s a
-    sweep); the check now runs in the background and every call answers at once."""
+    OpenRTM makes the dead-peer check inside each call, so a hung peer holds it; here the
+    check runs in the background and every call answers at once."""
     wrapper, unit, rmrc = _the_system(processes, naming, tmp_path)
     ports = wrapper.rtc.get_ports()
     assert len(ports) >= 9
@@ -322,7 +322,7 @@ def test_one_profile_sweep_with_both_peers_hung_answers_at_once(processes, namin
 
 
 HOLD_PAST_THE_CALL_TIMEOUT = 12.0
-"""s: longer than the ORB's call timeout (OpenRTM's default 10 s), as in issue 20: the
+"""s: longer than the ORB's call timeout (OpenRTM's default 10 s): the
 wrapper's disconnect notification times out and the unit, when it wakes, never gets it."""
 
 
@@ -330,7 +330,7 @@ def test_a_unit_held_past_the_call_timeout_is_wired_again_by_the_same_rtcon(
         processes, naming, tmp_path):
     """RHUnitSim stopped (SIGSTOP) for 12 s: the wrapper drops its JointGripVel connector
     (the flush put times out) but its notify_disconnect to the unit times out too, so the
-    unit's InPort keeps its half. OpenRTM's rule refused the same rtcon line after that
+    unit's InPort keeps its half. OpenRTM's rule refuses the same rtcon line after that
     (already connected); now the unit asks the wrapper's port whether it still lists that
     connector, drops the stale half and accepts the connection."""
     wrapper, unit, rmrc = _the_system(processes, naming, tmp_path)
@@ -344,7 +344,7 @@ def test_a_unit_held_past_the_call_timeout_is_wired_again_by_the_same_rtcon(
     wrapper.wait_for(r"port RH_HandCtrlWrapper0.JointGripVel: notify_disconnect\(\S+\) on a "
                      r"peer failed: CORBA.TIMEOUT")
     stale = {p.connector_id for p in jgv_u.get_connector_profiles()}
-    assert stale and not _wired(jgv_w, jgv_u), "the trap of issue 20: a half on the unit only"
+    assert stale and not _wired(jgv_w, jgv_u), "the trap: a half on the unit only"
     unit.mark()
     again = _rtcon("W:JointGripVel U:JointGripVel", wrapper, unit, rmrc)
     assert again.returncode == 0, again

@@ -1,7 +1,7 @@
-"""Shutdown while peers hang (issue 20): SIGTERM or SIGINT ends the wrapper with exit
+"""Shutdown while peers hang: SIGTERM or SIGINT ends the wrapper with exit
 status 0 within 2 s, its zero JointGripVel sent and its name unbound, whichever way it
 was started (rtcd, or the component file standalone); and the cause of the abort
-("terminate called without an active exception") that such a shutdown used to end in.
+("terminate called without an active exception") that such a shutdown risks.
 
 Real processes: the wrapper, RHUnitSim and the RMRC stand-in, each in a process of its
 own, wired both ways; both peers stopped with SIGSTOP (sockets open, nothing answers)."""
@@ -18,7 +18,7 @@ from rtctree.rtc import RTC
 import rtsupport
 from corba_peer import RMRC, UNIT, WRAPPER, Component, N, Tap, link, resolve
 
-WITHIN = 2.0    # s: the issue's bound, from the signal to the process's end
+WITHIN = 2.0    # s: from the signal to the process's end
 SCRIPT = os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.py")
 
 
@@ -57,7 +57,7 @@ def test_a_signal_with_both_peers_hung_ends_the_wrapper_with_0_within_2_s(
         with Stopped(unit, rmrc):
             # The flush writes to both peers time out and their connectors are dropped:
             # the disconnect notifications to the hung peers are in flight (10 s bound)
-            # when the signal comes, the case that ended in 143 or in an abort.
+            # when the signal comes.
             for port in ("JointGripVel", "Th"):
                 wrapper.wait_for(r"port RH_HandCtrlWrapper0.%s: connector \S+ lost" % port)
             wrapper.mark()
@@ -119,7 +119,7 @@ sys.exit(0)
 
 @pytest.mark.parametrize("ending", ["interpreter exit", "leave"])
 def test_a_thread_still_in_an_omniorb_call_at_interpreter_exit_aborts_the_process(ending):
-    """The abort seen at shutdown with hung peers: a Python thread inside an omniORB call
+    """The abort a shutdown with hung peers risks: a Python thread inside an omniORB call
     (a notification to a hung peer, bounded by its call timeout) whose call returns while
     the interpreter finalises is ended by CPython with pthread_exit(); the forced
     unwinding through omniORB's C++ frames meets a noexcept frame and the process aborts

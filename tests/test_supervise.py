@@ -31,7 +31,7 @@ def test_the_links_are_the_profile_connectors_with_their_paths_and_properties():
 
 
 def test_stale_halves_are_dropped_before_rtresurrect(naming_service, tmp_path):
-    """The state a hang or a link outage leaves (issue 20): the wrapper's ThPos lists the
+    """The state a hang or a link outage leaves: the wrapper's ThPos lists the
     profile's connector, the unit's ThPos does not. rh-supervise drops that half with
     notify_disconnect on the wrapper's port before its rtresurrect (where OpenRTM would
     refuse the connection), then restores and activates the system."""
