@@ -10,6 +10,7 @@ Everything is on 127.0.0.1 and every process is ended by the PID started here.
 """
 import os
 import re
+import signal
 import sys
 import threading
 import time
@@ -91,6 +92,24 @@ def resolve(naming_address, instance):
 
 
 # ---- our side of a connection -----------------------------------------------------------
+
+class Stopped:
+    """SIGSTOP the components' processes (they stop answering, their sockets stay open),
+    SIGCONT on exit; ``at`` is when they were stopped."""
+
+    def __init__(self, *components):
+        self.pids = [c.process.pid for c in components]
+
+    def __enter__(self):
+        self.at = time.monotonic()
+        for pid in self.pids:
+            os.kill(pid, signal.SIGSTOP)
+        return self
+
+    def __exit__(self, *exc):
+        for pid in self.pids:
+            os.kill(pid, signal.SIGCONT)
+
 
 class PeerPort(RTC__POA.PortService):
     """A hand-written port: the component's port calls it in notify_connect (where it adds

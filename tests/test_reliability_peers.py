@@ -28,6 +28,7 @@ from corba_peer import (
     Component,
     Feeder,
     N,
+    Stopped,
     Tap,
     data_properties,
     link,
@@ -41,21 +42,6 @@ from rtsupport import wait_until
 TIMEOUT = 0.1     # s: the wrapper's default jointvel_timeout and width_timeout
 SLACK = 0.25      # s: scheduling of three busy processes on a small, shared machine
 TAP = {"dataport.corba_cdr.call_timeout": "2"}   # a slow test process is not a dead peer
-
-
-class Stopped:
-    """SIGSTOP a process (it stops writing, its sockets stay open), SIGCONT on exit."""
-
-    def __init__(self, component):
-        self.pid = component.process.pid
-
-    def __enter__(self):
-        self.at = time.monotonic()
-        os.kill(self.pid, signal.SIGSTOP)
-        return self
-
-    def __exit__(self, *exc):
-        os.kill(self.pid, signal.SIGCONT)
 
 
 def _first_after(samples, since, predicate):

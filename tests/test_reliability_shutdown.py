@@ -16,24 +16,10 @@ import pytest
 from rtctree.rtc import RTC
 
 import rtsupport
-from corba_peer import RMRC, UNIT, WRAPPER, Component, N, Tap, link, resolve
+from corba_peer import RMRC, UNIT, WRAPPER, Component, N, Stopped, Tap, link, resolve
 
 WITHIN = 2.0    # s: from the signal to the process's end
 SCRIPT = os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.py")
-
-
-class Stopped:
-    def __init__(self, *components):
-        self.pids = [c.process.pid for c in components]
-
-    def __enter__(self):
-        for pid in self.pids:
-            os.kill(pid, signal.SIGSTOP)
-        return self
-
-    def __exit__(self, *exc):
-        for pid in self.pids:
-            os.kill(pid, signal.SIGCONT)
 
 
 @pytest.mark.parametrize("started_as,signum", [("rtcd", signal.SIGTERM),
@@ -54,17 +40,19 @@ def test_a_signal_with_both_peers_hung_ends_the_wrapper_with_0_within_2_s(
             assert component.activate() == RTC.RTC_OK
         tap.samples.wait_last(lambda data: len(data) == N + 1, 5.0, "JointGripVel samples")
         wrapper.mark()
-        with Stopped(unit, rmrc):
-            # The flush writes to both peers time out and their connectors are dropped:
-            # the disconnect notifications to the hung peers are in flight (10 s bound)
-            # when the signal comes.
-            for port in ("JointGripVel", "Th"):
-                wrapper.wait_for(r"port RH_HandCtrlWrapper0.%s: connector \S+ lost" % port)
-            wrapper.mark()
-            sent = time.monotonic()
-            os.kill(wrapper.process.pid, signum)
-            status = wrapper.process.wait(10.0)
-            took = time.monotonic() - sent
+        # Both peers hung, and the wrapper's flush writes to both timed out, so the
+        # disconnect notifications to them are in flight (10 s bound) when the signal
+        # comes. RMRC first: Th is written only when a ThPos arrives, so the unit must
+        # still be sending when RMRC stops answering.
+        with Stopped(rmrc):
+            wrapper.wait_for(r"port RH_HandCtrlWrapper0.Th: connector \S+ lost")
+            with Stopped(unit):
+                wrapper.wait_for(r"port RH_HandCtrlWrapper0.JointGripVel: connector \S+ lost")
+                wrapper.mark()
+                sent = time.monotonic()
+                os.kill(wrapper.process.pid, signum)
+                status = wrapper.process.wait(10.0)
+                took = time.monotonic() - sent
     finally:
         tap.close()
     output = wrapper.output()
