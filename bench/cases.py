@@ -4,7 +4,8 @@
 - ``floor``: bare omniORBpy puts between two processes (:mod:`bench.floor`): the CPU any
   runtime on omniORBpy pays per data-port sample here;
 - ``main``: the unmodified component (``python RH_HandCtrlWrapper.py -f rtc.conf``) with
-  the peer (:mod:`bench.peer`) on all four data ports (flush subscriptions, so every
+  the peer (:mod:`bench.peer`, or with ``peer_kind`` "cxx" the C++ one of
+  :mod:`bench.cxxpeer`) on all four data ports (flush subscriptions, so every
   cycle's JointGripVel is sent): ThPos->Th and JointVel->JointGripVel latency, CPU and
   memory from /proc, and the output timing (period of the JointGripVel time stamps the
   component writes each cycle);
@@ -21,13 +22,13 @@ import time
 
 import numpy as np
 
-from bench import procs, profile, stats
+from bench import cxxpeer, procs, profile, stats
 from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 from rh_lab import netns
 from rh_lab.processes import NamingService, Process, omninames_binary, port_open, wait_until
 
-COMPONENT_FILE = os.path.join(REPO, "RH_HandCtrlWrapper.py")
+COMPONENT_NAME = "RH_HandCtrlWrapper.py"
 COMPONENT_CLASS = "RH_HandCtrlWrapper"
 INSTANCE = "RH_HandCtrlWrapper0"
 PEER = "BenchPeer0"
@@ -62,7 +63,9 @@ class Settings:
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
+    peer_kind: str = "python"       # "python": bench/peer.py on rtmlite; "cxx": bench/cxx
     netns: bool = False             # component and peer on two network namespaces (veth)
+    baseline_dir: str = ""          # runtime "baseline": the component and rtmlite of this checkout
 
 
 def _bare_run(settings, rate, duration, name):
@@ -105,36 +108,54 @@ def bare(settings, throughput=False):
 
 def floor(settings, calls=2):
     """bench.floor: CPU per bare omniORBpy put, made and served, at settings.rate x calls,
-    over the Unix-domain transport (what the project's rtc.conf publishes) and over TCP."""
+    over the Unix-domain transport (what the project's rtc.conf publishes) and over TCP.
+    With the C++ peer (``peer_kind`` "cxx") also ``cxx``: the Python side against the
+    C++ counterpart of bench/cxx/floor.cpp (a Python client putting to a C++ servant,
+    a C++ client putting to a Python servant), the C++ peer's call pattern."""
     result = _floor(settings, calls, unix=True)
     result["tcp"] = _floor(settings, calls, unix=False)
+    if settings.peer_kind == "cxx":
+        made = _floor(settings, calls, unix=True, server="cxx")
+        served = _floor(settings, calls, unix=True, client="cxx")
+        client_us, server_us = made["client_cpu_us_per_call"], served["server_cpu_us_per_call"]
+        result["cxx"] = {"transport": "unix", "peer": "cxx", "calls_per_s": made["calls_per_s"],
+                         "client_cpu_us_per_call": client_us, "server_cpu_us_per_call": server_us,
+                         "cxx_client_cpu_us_per_call": served["client_cpu_us_per_call"],
+                         "cxx_server_cpu_us_per_call": made["server_cpu_us_per_call"],
+                         "four_ports_cpu_pct": 2 * (client_us + server_us) * settings.rate / 1e4}
     return result
 
 
-def _floor(settings, calls, unix):
-    ior = os.path.join(settings.workdir, "floor-%s.ior" % ("unix" if unix else "tcp"))
+def _floor_argv(side, command, ior):
+    if side == "cxx":
+        return [cxxpeer.floor_executable(), command, "--ior-file", ior]
+    return [sys.executable, "-m", "bench.floor", command, "--ior-file", ior]
+
+
+def _floor(settings, calls, unix, server="python", client="python"):
+    ior = os.path.join(settings.workdir, "floor-%s-%s-%s.ior" % (
+        "unix" if unix else "tcp", server, client))
     env = env_for("embedded")
-    server = Process([sys.executable, "-m", "bench.floor", "serve", "--ior-file", ior]
-                     + ["--unix"] * unix, env=env, cwd=REPO, name="floor-serve")
+    server_proc = Process(_floor_argv(server, "serve", ior) + ["--unix"] * unix, env=env,
+                          cwd=REPO, name="floor-serve")
     try:
         deadline = time.monotonic() + 30
         while not os.path.exists(ior):
-            if not server.alive() or time.monotonic() > deadline:
-                raise CaseError("floor server did not start:\n" + server.output()[-2000:])
+            if not server_proc.alive() or time.monotonic() > deadline:
+                raise CaseError("floor server did not start:\n" + server_proc.output()[-2000:])
             time.sleep(0.05)
         duration = min(settings.duration, 20.0)
         time.sleep(0.2)  # the server finishes start-up (its CPU so far is not the calls')
-        server_cpu0 = procs.proc_cpu_s(server.pid)
-        client = Process([sys.executable, "-m", "bench.floor", "call", "--ior-file", ior,
-                          "--rate", str(settings.rate), "--duration", str(2 * duration),
-                          "--calls", str(calls)], env=env, cwd=REPO,
-                         name="floor-call")
-        client.popen.wait(duration * 6 + 30)
-        output = client.output()
-        client.stop()
-        server_cpu = procs.proc_cpu_s(server.pid) - server_cpu0
+        server_cpu0 = procs.proc_cpu_s(server_proc.pid)
+        client_proc = Process(_floor_argv(client, "call", ior) + [
+            "--rate", str(settings.rate), "--duration", str(2 * duration),
+            "--calls", str(calls)], env=env, cwd=REPO, name="floor-call")
+        client_proc.popen.wait(duration * 6 + 30)
+        output = client_proc.output()
+        client_proc.stop()
+        server_cpu = procs.proc_cpu_s(server_proc.pid) - server_cpu0
     finally:
-        server.stop()
+        server_proc.stop()
     try:
         alone, with_calls, count = output.split()[-3:]
         alone, with_calls, count = float(alone), float(with_calls), int(count)
@@ -143,6 +164,7 @@ def _floor(settings, calls, unix):
     client_us = (with_calls - alone) / count * 1e6
     server_us = server_cpu / count * 1e6   # it served nothing else
     return {"transport": "unix" if unix else "tcp", "calls_per_s": settings.rate * calls,
+            "server": server, "client": client,
             "loop_alone_cpu_pct": alone / duration * 100.0,
             "client_cpu_us_per_call": client_us, "server_cpu_us_per_call": server_us,
             # the component at the nominal rate: 2 puts made (Th, JointGripVel), 2 served
@@ -158,14 +180,15 @@ class Session:
         self.host_out, self.host_capacity = host_out, host_capacity
         self.procs = []
         self.naming = self.link = self.lab = self.peer = None
-        self.peer_out = os.path.join(settings.workdir, "%s-peer.npz" % tag)
+        self.peer_out = os.path.join(settings.workdir, "%s-peer.%s" % (
+            tag, "bin" if settings.peer_kind == "cxx" else "npz"))
 
-    def _start(self, argv, env, name, host=None):
+    def _start(self, argv, env, name, host=None, cwd=REPO):
         if host is not None:
             argv = host.command(argv)
         if self.settings.chrt:      # every thread of the process, the ORB's too
             argv = ["chrt", "-f", str(self.settings.chrt)] + argv
-        proc = Process(argv, env=env, cwd=REPO, name="%s-%s" % (self.tag, name))
+        proc = Process(argv, env=env, cwd=cwd, name="%s-%s" % (self.tag, name))
         self.procs.append(proc)
         return proc
 
@@ -198,16 +221,25 @@ class Session:
                                    s.rate, ec_priority=s.ec_priority,
                                    endpoint=comp_host and comp_host.address)
         if s.peer:
-            self.peer = self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf,
-                                     "--out", self.peer_out, "--jointnum", str(s.jointnum)],
-                                    env_for("embedded"), "peer", peer_host)
+            if s.peer_kind == "cxx":
+                argv = cxxpeer.argv(peer_conf, self.peer_out, s.jointnum)
+            else:
+                argv = [s.peer_python, "-m", "bench.peer", "-f", peer_conf, "--out",
+                        self.peer_out, "--jointnum", str(s.jointnum)]
+            self.peer = self._start(argv, env_for("embedded"), "peer", peer_host)
+        # "baseline": the same runtime from another checkout (its directory first on the
+        # path and as the working directory, which `python -m` puts before PYTHONPATH)
+        code = s.baseline_dir if self.runtime == "baseline" else REPO
+        component = os.path.join(code, COMPONENT_NAME)
+        env = env_for("embedded" if self.runtime == "baseline" else self.runtime)
+        env["PYTHONPATH"] = code
         if self.host_out:
-            argv = [self.python, "-m", "bench.host", "--component", COMPONENT_FILE,
+            argv = [self.python, "-m", "bench.host", "--component", component,
                     "--class", COMPONENT_CLASS, "--capacity", str(self.host_capacity),
                     "--out", self.host_out, "--", "-f", comp_conf]
         else:
-            argv = [self.python, COMPONENT_FILE, "-f", comp_conf]
-        self.comp = self._start(argv, env_for(self.runtime), "comp", comp_host)
+            argv = [self.python, component, "-f", comp_conf]
+        self.comp = self._start(argv, env, "comp", comp_host, cwd=code)
         try:
             self.link = Link(naming)
             refs = {"comp": self.link.resolve(INSTANCE)}
@@ -244,6 +276,8 @@ class Session:
             self.lab.close()
         if not os.path.exists(self.peer_out):
             return None
+        if self.settings.peer_kind == "cxx":
+            return cxxpeer.load(self.peer_out)
         with np.load(self.peer_out) as data:
             return {key: data[key] for key in data.files}
 

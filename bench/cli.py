@@ -3,6 +3,8 @@
     python -m bench                        # default: 20 s windows, both runtimes if OpenRTM exists
     python -m bench --full                 # the issue's 10-minute windows
     python -m bench --runtime embedded --duration 5 --cases bare,main
+    python -m bench --peer cxx             # the C++ OpenRTM-aist peer (bench/cxx/build.sh first)
+    python -m bench --baseline DIR         # also the component and rtmlite of checkout DIR
 """
 import argparse
 import datetime
@@ -17,12 +19,13 @@ import time
 
 import numpy as np
 
-from bench import cases, machine, procs, report
+from bench import cases, cxxpeer, machine, procs, report
 from bench.procs import REPO
 from rh_lab.processes import Processes
 
 CASES = ("bare", "floor", "main", "cost", "throughput")
 RUNTIMES = ("embedded", "openrtm")
+PEERS = ("python", "cxx")
 OPENRTM_CANDIDATES = (sys.executable, "/opt/openrtm-venv/bin/python")
 FULL_DURATION_S = 600.0
 UNIX_DIR_KEY = "ORBunixTransportDirectory"   # omniORB reads its parameters from the environment
@@ -60,6 +63,16 @@ def parse_args(argv):
                    help="the peer and the component (with omniNames) on two network "
                         "namespaces joined by veth, as two hosts (rh_lab.netns; needs "
                         "root); TCP endpoints only")
+    p.add_argument("--peer", choices=PEERS, default="python",
+                   help="the peer on the four ports: python (bench/peer.py on rtmlite, the "
+                        "default) or cxx (bench/cxx: a C++ OpenRTM-aist component; build it "
+                        "first with bench/cxx/build.sh)")
+    p.add_argument("--baseline", default=None, metavar="DIR",
+                   help="A/B: run the project runtime a second time with the component file "
+                        "and rtmlite of the checkout DIR (e.g. a git worktree of an earlier "
+                        "commit), reported as runtime 'baseline' beside 'embedded'")
+    p.add_argument("--baseline-first", action="store_true",
+                   help="with --baseline: run the baseline before this checkout")
     p.add_argument("--no-peer", action="store_true",
                    help="diagnostic: no peer, no port connected (the EC and the component alone)")
     p.add_argument("--ec-priority", type=int, default=0, metavar="N",
@@ -98,6 +111,14 @@ def parse_args(argv):
         p.error("--background-load: a number of processes >= 0")
     if not (0 <= args.ec_priority <= 99 and 0 <= args.chrt <= 99):
         p.error("--ec-priority, --chrt: 1..99 (0: normal scheduling)")
+    if args.peer == "cxx" and not args.no_peer:
+        missing = cxxpeer.missing_reason()
+        if missing:
+            p.error("--peer cxx: " + missing)
+    if args.baseline is not None:
+        args.baseline = os.path.abspath(args.baseline)
+        if not os.path.isfile(os.path.join(args.baseline, cases.COMPONENT_NAME)):
+            p.error("--baseline %s: no %s there" % (args.baseline, cases.COMPONENT_NAME))
     return args
 
 
@@ -110,6 +131,8 @@ def select_runtimes(args):
     out = []
     if wanted in ("embedded", "both"):
         out.append(("embedded", sys.executable))
+        if args.baseline:
+            out.insert(0 if args.baseline_first else 1, ("baseline", sys.executable))
     if wanted in ("openrtm", "both"):
         if not openrtm:
             raise SystemExit("--runtime %s: no interpreter with OpenRTM_aist found "
@@ -164,8 +187,9 @@ def main(argv=None):
                               profile_s=args.profile, warmup=args.warmup,
                               subscription=args.subscription, peer=not args.no_peer,
                               ec_priority=args.ec_priority, chrt=args.chrt, workdir=workdir,
-                              netns=args.netns)
-    pythons = dict(runtimes)
+                              netns=args.netns, peer_kind=args.peer,
+                              baseline_dir=args.baseline or "")
+    pythons = {r: py for r, py in runtimes if r != "baseline"}
     if "embedded" not in pythons:   # the peer and the bare loop still run on this one
         pythons["bench"] = sys.executable
     results = {
@@ -173,14 +197,16 @@ def main(argv=None):
         "command": " ".join(["python -m bench"] + [shlex.quote(a) for a in (
             sys.argv[1:] if argv is None else argv)]),
         "started": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
-        "machine": machine.describe(pythons),
+        "machine": dict(machine.describe(pythons), **(
+            {"cxx_peer": cxxpeer.describe()} if args.peer == "cxx" else {})),
         "settings": {"rate_hz": args.rate, "duration_s": args.duration,
                      "throughput_rates_hz": list(args.throughput_rates),
                      "step_duration_s": args.step_duration, "jointnum": args.jointnum,
                      "warmup_s": args.warmup, "subscription": args.subscription,
                      "peer": not args.no_peer, "ec_priority": args.ec_priority,
                      "background_load": args.background_load, "chrt": args.chrt,
-                     "netns": args.netns,
+                     "netns": args.netns, "peer_kind": args.peer,
+                     "baseline": args.baseline,
                      "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},
         "runtimes": {},
@@ -235,6 +261,9 @@ def main(argv=None):
         f.write("\n")
     print("\n".join(report.header(results)))
     print(report.table(results))
+    ab = report.ab_lines(results)
+    if ab:
+        print("\n".join(ab))
     print("results: %s" % args.out)
     if errors:
         print("failed: " + ", ".join(errors), file=sys.stderr)

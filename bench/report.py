@@ -195,11 +195,13 @@ def details(results):
                                          for name, s in by_name.items())
             for rate, by_name in sorted(steps.items())))
     fl = results.get("orb_floor", {})
-    for f in (fl, fl.get("tcp", {})):
+    for f in (fl, fl.get("tcp", {}), fl.get("cxx", {})):
         if "four_ports_cpu_pct" in f:
-            lines.append("omniORBpy floor (%s): %s us CPU per put made, %s us per put served; "
+            lines.append("omniORBpy floor (%s%s): %s us CPU per put made, %s us per put served; "
                          "four ports at the nominal rate: %s %% of a core before any runtime "
-                         "work" % (f.get("transport", "tcp"), _fmt(f["client_cpu_us_per_call"]),
+                         "work" % (f.get("transport", "tcp"),
+                                   ", against C++" if f.get("peer") == "cxx" else "",
+                                   _fmt(f["client_cpu_us_per_call"]),
                                    _fmt(f["server_cpu_us_per_call"]),
                                    _fmt(f["four_ports_cpu_pct"])))
     for runtime, r in results.get("runtimes", {}).items():
@@ -263,10 +265,48 @@ def header(results):
         extra += ", %d background load processes" % s["background_load"]
     if s.get("netns"):
         extra += ", component and peer on two network namespaces (veth, TCP)"
+    if s.get("baseline"):
+        extra += ", runtime 'baseline' = the component and rtmlite of %s" % s["baseline"]
     settings = "Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s." % (
         s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), extra,
         ",".join(s["cases"]), steps)
-    return [machine, settings]
+    return [machine, settings, peer_line(results)]
+
+
+def peer_line(results):
+    """Which peer ran on the four ports."""
+    if not results["settings"].get("peer", True):
+        return "Peer: none (--no-peer: no port connected)."
+    if results["settings"].get("peer_kind") == "cxx":
+        info = results["machine"].get("cxx_peer", {})
+        return "Peer: C++, OpenRTM-aist %s (%s) at %s, bench/cxx/bench_peer.cpp." % (
+            info.get("openrtm_version", "?"), info.get("orb", "?"),
+            info.get("openrtm_prefix", "?"))
+    return "Peer: Python, bench/peer.py on rtmlite."
+
+
+# the figures of an A/B run (--baseline), this checkout against the baseline checkout
+AB_FIGURES = ("resources.cpu_pct", "timing.achieved_rate_hz", "timing.period_ms.p99",
+              "timing.overrun_pct", "output_timing.period_ms.p99", "cost.on_execute_ms.p50",
+              "cost.on_execute_ms.p99", "cost.in_port_writes_ms.p50", "latency.thpos_th.p50",
+              "latency.jointvel_jointgripvel.p50")
+
+
+def ab_lines(results, ours="embedded", base="baseline"):
+    """'A/B' lines: each of AB_FIGURES for this checkout, the baseline and their ratio;
+    [] when the run had no baseline."""
+    runtimes = results.get("runtimes", {})
+    if base not in runtimes or ours not in runtimes:
+        return []
+    names = {path: (label, unit) for path, label, unit, _ in FIGURES}
+    lines = ["A/B: %s (this checkout) vs %s (%s)" % (ours, base,
+                                                    results["settings"].get("baseline"))]
+    for path in AB_FIGURES:
+        a, b = get(runtimes[ours], path), get(runtimes[base], path)
+        label, unit = names[path]
+        lines.append("  %-44s %10s %10s  x%s" % ("%s [%s]" % (label, unit), _fmt(a), _fmt(b),
+                                                _fmt(ratio(a, b))))
+    return lines
 
 
 def main(argv=None):
@@ -285,6 +325,9 @@ def main(argv=None):
     extra = details(results)
     if extra:
         print("\n".join("- " + line for line in extra if line))
+    ab = ab_lines(results)
+    if ab:
+        print("\n```\n%s\n```" % "\n".join(ab))
     return 0
 
 

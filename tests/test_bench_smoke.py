@@ -6,13 +6,14 @@ import math
 import os
 import resource
 import shutil
+import struct
 import sys
 
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench import cli, report  # noqa: E402
+from bench import cli, cxxpeer, report  # noqa: E402
 
 TINY = ["--duration", "0.5", "--warmup", "0.2", "--step-duration", "0.3",
         "--throughput-rates", "1000,2000"]
@@ -134,3 +135,47 @@ def test_netns_puts_the_peer_on_another_host(tmp_path, capsys):
 
 def _namespaces():
     return set(os.listdir("/run/netns")) if os.path.isdir("/run/netns") else set()
+
+
+CXX_PEER_MISSING = cxxpeer.missing_reason()
+
+
+@pytest.mark.skipif(CXX_PEER_MISSING is not None, reason=str(CXX_PEER_MISSING))
+def test_every_case_with_the_cxx_peer(tmp_path, capsys):
+    """--peer cxx: the C++ OpenRTM-aist peer (bench/cxx, opt-in: built by hand) on the four
+    ports in every case; the report names it, and the floor measures against C++ too."""
+    results = run(tmp_path, "--runtime", "embedded", "--peer", "cxx")
+    assert results["errors"] == []
+    assert results["settings"]["peer_kind"] == "cxx"
+    assert results["machine"]["cxx_peer"]["openrtm_version"].startswith("2.")
+    check_runtime(results["runtimes"]["embedded"])
+    floor = results["orb_floor"]["cxx"]
+    assert floor["client_cpu_us_per_call"] > 0 and floor["server_cpu_us_per_call"] > 0
+    printed = capsys.readouterr().out
+    assert "Peer: C++, OpenRTM-aist 2." in printed and "against C++" in printed
+
+
+def test_cxx_peer_recordings_file_round_trip(tmp_path):
+    """bench.cxxpeer.load reads the layout bench_peer.cpp writes (no build needed)."""
+    arrays = {"sent_seq": [1, 2, 3], "th_mono": [], "bad": [0, 4]}
+    blob = bytearray(cxxpeer.MAGIC)
+    for name, values in arrays.items():
+        blob += name.encode().ljust(32, b"\0") + struct.pack("<q", len(values))
+        blob += struct.pack("<%dq" % len(values), *values)
+    path = tmp_path / "peer.bin"
+    path.write_bytes(bytes(blob))
+    loaded = cxxpeer.load(str(path))
+    assert {k: v.tolist() for k, v in loaded.items()} == arrays
+    path.write_bytes(bytes(blob[:-8]))
+    with pytest.raises(ValueError, match="cut short"):
+        cxxpeer.load(str(path))
+    path.write_bytes(b"not a recording")
+    with pytest.raises(ValueError, match="not a recordings file"):
+        cxxpeer.load(str(path))
+
+
+def test_cxx_peer_refused_with_a_reason_when_not_built(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv(cxxpeer.ENV_KEY, str(tmp_path / "no-such-peer"))
+    with pytest.raises(SystemExit):
+        cli.parse_args(["--peer", "cxx"])
+    assert "bench/cxx/build.sh" in capsys.readouterr().err
