@@ -64,6 +64,7 @@ class Settings:
     workdir: str = "."
     peer_python: str = sys.executable
     peer_kind: str = "python"       # "python": bench/peer.py on rtmlite; "cxx": bench/cxx
+    peer_tcp_only: bool = False     # the peer publishes loopback TCP only (no giop:unix:)
     netns: bool = False             # component and peer on two network namespaces (veth)
     baseline_dir: str = ""          # runtime "baseline": the component and rtmlite of this checkout
 
@@ -214,9 +215,11 @@ class Session:
         s = self.settings
         workdir = s.workdir
         naming, comp_host, peer_host = self._hosts()
+        peer_endpoint = peer_host.address if peer_host else (
+            "127.0.0.1" if s.peer_tcp_only else None)
         peer_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-peer.conf"), naming,
                                    s.rate * PEER_RATE_FACTOR, component=False,
-                                   endpoint=peer_host and peer_host.address)
+                                   endpoint=peer_endpoint)
         comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"), naming,
                                    s.rate, ec_priority=s.ec_priority,
                                    endpoint=comp_host and comp_host.address)
@@ -363,6 +366,9 @@ def main(settings, runtime, python):
                                                              skip_s=settings.duration / 2)
         resources["rss_growth_kib"] = float(series["rss_kib"][-1] - series["rss_kib"][0])
         resources["rss_series"] = series
+    rate = result.get("output_timing", {}).get("achieved_rate_hz")
+    if rate and "cpu_pct" in resources:   # comparable between windows of different loads
+        resources["cpu_us_per_cycle"] = resources["cpu_pct"] / 100.0 / rate * 1e6
     result["resources"] = resources
     if peer is not None:
         result["peer_cpu_pct"] = peer.result().get("cpu_pct")

@@ -67,6 +67,10 @@ def parse_args(argv):
                    help="the peer on the four ports: python (bench/peer.py on rtmlite, the "
                         "default) or cxx (bench/cxx: a C++ OpenRTM-aist component; build it "
                         "first with bench/cxx/build.sh)")
+    p.add_argument("--peer-tcp-only", action="store_true",
+                   help="the peer publishes loopback TCP only, as a component whose rtc.conf "
+                        "names no giop:unix: endpoint (OpenRTM's default): the component's "
+                        "writes to it go over TCP")
     p.add_argument("--baseline", default=None, metavar="DIR",
                    help="A/B: run the project runtime a second time with the component file "
                         "and rtmlite of the checkout DIR (e.g. a git worktree of an earlier "
@@ -188,6 +192,7 @@ def main(argv=None):
                               subscription=args.subscription, peer=not args.no_peer,
                               ec_priority=args.ec_priority, chrt=args.chrt, workdir=workdir,
                               netns=args.netns, peer_kind=args.peer,
+                              peer_tcp_only=args.peer_tcp_only,
                               baseline_dir=args.baseline or "")
     pythons = {r: py for r, py in runtimes if r != "baseline"}
     if "embedded" not in pythons:   # the peer and the bare loop still run on this one
@@ -206,6 +211,7 @@ def main(argv=None):
                      "peer": not args.no_peer, "ec_priority": args.ec_priority,
                      "background_load": args.background_load, "chrt": args.chrt,
                      "netns": args.netns, "peer_kind": args.peer,
+                     "peer_tcp_only": args.peer_tcp_only,
                      "baseline": args.baseline,
                      "cases": args.cases,
                      "runtimes": [r for r, _ in runtimes]},

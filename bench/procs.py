@@ -60,17 +60,30 @@ def proc_cpu_s(pid):
 
 
 def thread_stats(pid):
-    """{tid: (utime + stime in seconds, scheduling)} for every thread of pid right now, from
-    one read of each /proc/<pid>/task/<tid>/stat; scheduling is "fifo 10" / "other" (policy
-    and rt_priority): it shows what --chrt and --ec-priority really applied."""
+    """{tid: (utime + stime in seconds, scheduling, context switches)} for every thread of
+    pid right now, from one read of each /proc/<pid>/task/<tid>/stat and status;
+    scheduling is "fifo 10" / "other" (policy and rt_priority): it shows what --chrt and
+    --ec-priority really applied; context switches are (voluntary, nonvoluntary)."""
     out = {}
     for tid in os.listdir("/proc/%d/task" % pid):
         try:
             fields = _stat_fields("/proc/%d/task/%s/stat" % (pid, tid))
-            out[int(tid)] = (_cpu_s(fields), _scheduling(fields))
+            out[int(tid)] = (_cpu_s(fields), _scheduling(fields),
+                             _context_switches("/proc/%d/task/%s/status" % (pid, tid)))
         except (OSError, ValueError, IndexError):
             pass  # the thread ended
     return out
+
+
+def _context_switches(path):
+    """(voluntary, nonvoluntary) context switches of a thread, from its status file."""
+    counts = {}
+    with open(path, encoding="ascii") as f:
+        for line in f:
+            if "ctxt_switches" in line:
+                key, _, value = line.partition(":")
+                counts[key.strip()] = int(value)
+    return counts.get("voluntary_ctxt_switches", 0), counts.get("nonvoluntary_ctxt_switches", 0)
 
 
 _POLICY_NAMES = {0: "other", 1: "fifo", 2: "rr", 3: "batch", 5: "idle", 6: "deadline"}
@@ -104,7 +117,7 @@ class ProcSampler:
         self.pid, self.interval = pid, interval
         self.thread_names = thread_names or {}
         self.samples = []  # (monotonic s, cpu s, rss KiB)
-        self.threads = []  # ({tid: (cpu s, scheduling)} at the start, at the end)
+        self.threads = []  # ({tid: (cpu s, scheduling, switches)} at the start, at the end)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="sampler-%d" % pid, daemon=True)
 
@@ -141,18 +154,32 @@ class ProcSampler:
         (t0, c0, m0), (t1, c1, m1) = self.samples[0], self.samples[-1]
         rss = [s[2] for s in self.samples]
         threads = []
+        switches = None
         if len(self.threads) == 2:
             begin, end = self.threads
 
             def used(tid):
-                return end[tid][0] - begin.get(tid, (0.0, ""))[0]
+                return end[tid][0] - begin.get(tid, (0.0, "", (0, 0)))[0]
+
+            def switched(tid):
+                before = begin.get(tid, (0.0, "", (0, 0)))[2]
+                return [e - b for e, b in zip(end[tid][2], before, strict=True)]
+            switches = [0, 0]
             for tid in sorted(end, key=used, reverse=True):
+                voluntary, involuntary = switched(tid)
+                switches[0] += voluntary
+                switches[1] += involuntary
                 threads.append({"tid": tid, "name": self.thread_names.get(tid, "?"),
                                 "cpu_pct": used(tid) / (t1 - t0) * 100.0,
-                                "scheduling": end[tid][1]})
+                                "scheduling": end[tid][1],
+                                "context_switches_per_s": (voluntary + involuntary) / (t1 - t0),
+                                "involuntary_switches_per_s": involuntary / (t1 - t0)})
         return {
             "cpu_pct": (c1 - c0) / (t1 - t0) * 100.0,
             "threads": threads,
+            # every thread's, voluntary + involuntary (preempted), per second of the window
+            "context_switches_per_s": sum(switches) / (t1 - t0) if switches else None,
+            "involuntary_switches_per_s": switches[1] / (t1 - t0) if switches else None,
             "window_s": t1 - t0,
             "rss_kib": {"first": m0, "last": m1, "max": max(rss), "min": min(rss)},
             "series": {"t_s": [round(s[0] - t0, 3) for s in self.samples], "rss_kib": rss},

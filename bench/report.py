@@ -35,6 +35,7 @@ FIGURES = (
     ("latency.jointvel_jointgripvel.p99", "JointVel->JointGripVel p99", "ms", "low"),
     ("latency.component_stamp_to_peer.p50", "JointGripVel write->arrival p50", "ms", "low"),
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
+    ("resources.cpu_us_per_cycle", "CPU per delivered cycle", "us", "low"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
     ("resources.rss_growth_kib", "RSS growth over the window (abs)", "KiB", "noise"),
     ("resources.rss_growth_kib_per_h", "RSS growth rate (2nd half, fit)", "KiB/h", "info"),
@@ -213,6 +214,11 @@ def details(results):
                     for t in threads if t["cpu_pct"] >= 0.05]
             peer = ("; the peer process: %s%%" % _fmt(r["peer_cpu_pct"])
                     if "peer_cpu_pct" in r else "")
+            switches = r["resources"].get("context_switches_per_s")
+            if switches is not None:
+                rate = results["settings"]["rate_hz"]
+                peer += "; context switches per cycle: %s (%s involuntary)" % (
+                    _fmt(switches / rate), _fmt(r["resources"]["involuntary_switches_per_s"] / rate))
             lines.append("CPU by thread (%s): %s%s" % (runtime, ", ".join(busy), peer))
         prof = r.get("profile")
         if prof:
@@ -279,14 +285,18 @@ def peer_line(results):
         return "Peer: none (--no-peer: no port connected)."
     if results["settings"].get("peer_kind") == "cxx":
         info = results["machine"].get("cxx_peer", {})
-        return "Peer: C++, OpenRTM-aist %s (%s) at %s, bench/cxx/bench_peer.cpp." % (
+        peer = "C++, OpenRTM-aist %s (%s) at %s, bench/cxx/bench_peer.cpp" % (
             info.get("openrtm_version", "?"), info.get("orb", "?"),
             info.get("openrtm_prefix", "?"))
-    return "Peer: Python, bench/peer.py on rtmlite."
+    else:
+        peer = "Python, bench/peer.py on rtmlite"
+    if results["settings"].get("peer_tcp_only"):
+        peer += "; it publishes loopback TCP only"
+    return "Peer: %s." % peer
 
 
 # the figures of an A/B run (--baseline), this checkout against the baseline checkout
-AB_FIGURES = ("resources.cpu_pct", "timing.achieved_rate_hz", "timing.period_ms.p99",
+AB_FIGURES = ("resources.cpu_pct", "resources.cpu_us_per_cycle", "timing.achieved_rate_hz", "timing.period_ms.p99",
               "timing.overrun_pct", "output_timing.period_ms.p99", "cost.on_execute_ms.p50",
               "cost.on_execute_ms.p99", "cost.in_port_writes_ms.p50", "latency.thpos_th.p50",
               "latency.jointvel_jointgripvel.p50")
