@@ -5,8 +5,15 @@ docs/openrtm-wire.md §5: the octets are what ``omniORB.cdrMarshal(tc, value, li
 content unspecified); OpenRTM C++ and Python produce the same bytes. §4.6: the byte
 order is the first item of ``dataport.serializer.cdr.endian``.
 """
+import functools
+
 import omniORB
 from omniORB import tcInternal
+
+try:        # omniORBpy's C module: its cdrMarshal/cdrUnmarshal without the Python checks
+    from omniORB import _omnipy
+except ImportError:     # pragma: no cover - every omniORBpy 4.x has it
+    _omnipy = None
 
 ENDIAN_KEY = "dataport.serializer.cdr.endian"
 DEFAULT_ENDIAN = "little,big"
@@ -39,6 +46,23 @@ def marshal(typecode, value, little):
 def unmarshal(typecode, data, little):
     """Payload bytes -> value; CORBA.MARSHAL on short, long or malformed data."""
     return omniORB.cdrUnmarshal(typecode, data, little)
+
+
+def marshaller(typecode):
+    """``marshal`` bound to typecode: a callable (value, little) -> payload that is the C
+    function itself, no Python frame per call (for the per-cycle path). Make it once the
+    ORB is initialised (a connector going live): omniORB.cdrMarshal checks that on every
+    call, this does not."""
+    if _omnipy is not None and hasattr(typecode, "_d"):
+        return functools.partial(_omnipy.cdrMarshal, typecode._d)
+    return functools.partial(marshal, typecode)
+
+
+def unmarshaller(typecode):
+    """``unmarshal`` bound to typecode, likewise: (payload, little) -> value."""
+    if _omnipy is not None and hasattr(typecode, "_d"):
+        return functools.partial(_omnipy.cdrUnmarshal, typecode._d)
+    return functools.partial(unmarshal, typecode)
 
 
 def parse_endian(text):

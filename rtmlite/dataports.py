@@ -15,6 +15,7 @@ answers ``PORT_OK`` and fails later); calls to peers are time-bounded
 helper thread so the writer never waits for the disconnect chain.
 """
 import collections
+import functools
 import logging
 import threading
 import time
@@ -50,6 +51,7 @@ CALL_TIMEOUT_KEY = "corba_cdr.call_timeout"   # dataport.corba_cdr.call_timeout,
 DATA_TYPE_FORMS = ("repository_id", "openrtm1")
 # Exceptions meaning the peer is unreachable or gone (a call timeout is a TRANSIENT).
 PEER_GONE = (CORBA.TRANSIENT, CORBA.OBJECT_NOT_EXIST, CORBA.COMM_FAILURE, CORBA.INV_OBJREF)
+_PORT_OK = OpenRTM.PORT_OK
 
 
 def connector_view(config, properties, side):
@@ -88,6 +90,18 @@ def _call(method, *args):
         if err.minor != omniORB.COMM_FAILURE_WaitingForReply:
             raise
         return method(*args)
+
+
+def _put_invoker(ref):
+    """ref.put as a callable taking the argument tuple, for the per-cycle path: omniORBpy's
+    generated stub only forwards to ``ref._obj.invoke("put", descriptor, args)``, so the
+    invoker is that bound C method (no Python frame per call); the stub otherwise. The
+    call timeout set on ref applies either way (it is the same object reference)."""
+    obj = getattr(ref, "_obj", None)
+    descriptor = getattr(OpenRTM.InPortCdr, "_d_put", None)
+    if descriptor is not None and callable(getattr(obj, "invoke", None)):
+        return functools.partial(obj.invoke, "put", descriptor)
+    return lambda args: ref.put(*args)
 
 
 def _peer_ref(properties, stem, interface):
@@ -295,6 +309,7 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
         self._port = port
         self._events = port._listeners
         self._tc = port._tc
+        self._unmarshal = cdr.unmarshaller(port._tc)
         self.little = self._little = little
         self._buffer = collections.deque(maxlen=length)
         self._overwrite = overwrite
@@ -302,22 +317,27 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
         self.ref = orb.activate(self)
 
     def put(self, data):
+        """The servant's operation. The per-sample path (decode, buffer, the listener
+        tests) is written out here: it runs for every sample of every connector."""
         try:
             try:
-                value = cdr.unmarshal(self._tc, data, self._little)
+                value = self._unmarshal(data, self._little)
             except Exception as err:
                 self._port._reject("undecodable %d-byte payload on connector %s: %s",
                                    len(data), self.id, err)
                 self._event(DataEvent.ON_RECEIVER_ERROR, None, data)
                 return OpenRTM.PORT_ERROR
-            self._event(DataEvent.ON_RECEIVED, value, data)
+            listening = self._events.data
+            if listening[DataEvent.ON_RECEIVED]:
+                self._event(DataEvent.ON_RECEIVED, value, data)
             buffer = self._buffer
             if self._overwrite:
-                if len(buffer) >= buffer.maxlen:
+                if listening[DataEvent.ON_BUFFER_OVERWRITE] and len(buffer) >= buffer.maxlen:
                     self._event(DataEvent.ON_BUFFER_OVERWRITE, value, data)
                 buffer.append(value)
-                self._event(DataEvent.ON_BUFFER_WRITE, value, data)
-                return OpenRTM.PORT_OK
+                if listening[DataEvent.ON_BUFFER_WRITE]:
+                    self._event(DataEvent.ON_BUFFER_WRITE, value, data)
+                return _PORT_OK
             with self._full_lock:
                 full = len(buffer) >= buffer.maxlen
                 if not full:
@@ -496,6 +516,7 @@ class _PushOutConnector:
         self._port = port
         self._events = port._listeners
         self._ref = ref
+        self._invoke = _put_invoker(ref)
         self._accepted = True   # the last put was answered PORT_OK
         self._lost = False
         self._timeout = timeout
@@ -521,23 +542,34 @@ class _PushOutConnector:
 
     def _put(self, data):
         """ON_SEND, the call, then ON_RECEIVED / ON_RECEIVER_FULL / _TIMEOUT / _ERROR as
-        OpenRTM's publishers (a lost peer counts as a timeout, as there)."""
-        self._event(DataEvent.ON_SEND, data)
+        OpenRTM's publishers (a lost peer counts as a timeout, as there). The call is
+        retried once when its reply was lost in transit (as _call; written out here, the
+        flush path of every sample)."""
+        listening = self._events.data
+        if listening[DataEvent.ON_SEND]:
+            self._event(DataEvent.ON_SEND, data)
         try:
-            status = _call(self._ref.put, data)
+            try:
+                status = self._invoke((data,))
+            except CORBA.COMM_FAILURE as err:
+                if err.minor != omniORB.COMM_FAILURE_WaitingForReply:
+                    raise
+                status = self._invoke((data,))
         except Exception as err:
             self._lost = True
             self._accepted = False
             self._event(DataEvent.ON_RECEIVER_TIMEOUT, data)
             self._port._connection_lost(self, err)
             return False
-        self._accepted = status == OpenRTM.PORT_OK
-        if not self._accepted:
-            self._event(_OUTCOME.get(status, DataEvent.ON_RECEIVER_ERROR), data)
-            self._port._refused(self, status)
-        else:
-            self._event(DataEvent.ON_RECEIVED, data)
-        return self._accepted
+        if status is _PORT_OK or status == _PORT_OK:   # omniORB returns the enum's own item
+            self._accepted = True
+            if listening[DataEvent.ON_RECEIVED]:
+                self._event(DataEvent.ON_RECEIVED, data)
+            return True
+        self._accepted = False
+        self._event(_OUTCOME.get(status, DataEvent.ON_RECEIVER_ERROR), data)
+        self._port._refused(self, status)
+        return False
 
     def _hand_over(self, data):
         self._slot.append(data)
@@ -641,10 +673,13 @@ class OutPort(_DataPort):
         _DataPort.__init__(self, name, value, "DataOutPort", PUBLISHERS)
         self.addProperty("dataport.io_mode", PUBLISHERS)
         self._out = ((), False, False)   # (connectors, any little-endian, any big-endian)
+        self._marshal = None             # cdr.marshaller of the port's type, made at first connect
         self._marshal_log = RateLimitedLog(_log)
         self._refusal_log = RateLimitedLog(_log)
 
     def _snapshot_changed(self, active):
+        if active and self._marshal is None:    # the ORB is up once a connector is live
+            self._marshal = cdr.marshaller(self._tc)
         self._out = (active, any(c.little for c in active), any(not c.little for c in active))
 
     def write(self, value=None):
@@ -653,9 +688,10 @@ class OutPort(_DataPort):
         conns, need_little, need_big = self._out
         if not conns:
             return False
+        marshal = self._marshal
         try:
-            little = cdr.marshal(self._tc, value, True) if need_little else None
-            big = cdr.marshal(self._tc, value, False) if need_big else None
+            little = marshal(value, True) if need_little else None
+            big = marshal(value, False) if need_big else None
         except Exception as err:
             self._marshal_log.warning("port %s: cannot marshal %r as %s: %s",
                                       self._profile_name, value, self._data_type, err)
