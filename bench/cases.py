@@ -60,6 +60,7 @@ class Settings:
     peer: bool = True               # False: no peer, no port connected (diagnostic)
     ec_priority: int = 0            # exec_cxt.periodic.priority of the component (0: none)
     chrt: int = 0                   # run the component and the peer under chrt -f N (0: no)
+    chrt_bare: bool = False         # with chrt: the bare loop too
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
@@ -72,8 +73,11 @@ class Settings:
 def _bare_run(settings, rate, duration, name):
     """Tick times of one bare-loop process (warm-up included)."""
     out = os.path.join(settings.workdir, name + ".npz")
-    proc = Process([sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
-                    "--duration", str(duration), "--out", out],
+    argv = [sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
+            "--duration", str(duration), "--out", out]
+    if settings.chrt and settings.chrt_bare:
+        argv = ["chrt", "-f", str(settings.chrt)] + argv
+    proc = Process(argv,
                    env=env_for("embedded"), cwd=REPO, name=name)
     try:
         proc.popen.wait(duration * 3 + 60)
@@ -116,6 +120,7 @@ def floor(settings, calls=2):
     result = _floor(settings, calls, unix=True)
     result["tcp"] = _floor(settings, calls, unix=False)
     if settings.peer_kind == "cxx":
+        result["one_process_cxx"] = _floor_one_process(settings, calls)
         made = _floor(settings, calls, unix=True, server="cxx")
         served = _floor(settings, calls, unix=True, client="cxx")
         client_us, server_us = made["client_cpu_us_per_call"], served["server_cpu_us_per_call"]
@@ -125,6 +130,48 @@ def floor(settings, calls=2):
                          "cxx_server_cpu_us_per_call": made["server_cpu_us_per_call"],
                          "four_ports_cpu_pct": 2 * (client_us + server_us) * settings.rate / 1e4}
     return result
+
+
+def _floor_one_process(settings, calls):
+    """``bench.floor both`` between two C++ processes of bench/cxx/floor.cpp: one Python
+    process serving `calls` puts per cycle from a C++ caller at the peer's rate and making
+    `calls` per cycle to a C++ servant -- the component's four ports and nothing else,
+    in one process as the component has them."""
+    work = settings.workdir
+    sink_ior, own_ior = (os.path.join(work, "floor1-%s.ior" % n) for n in ("sink", "own"))
+    env = env_for("embedded")
+    duration = min(settings.duration, 20.0)
+    started = []
+
+    def start(argv, name):
+        started.append(Process(argv, env=env, cwd=REPO, name=name))
+        return started[-1]
+    try:
+        start(_floor_argv("cxx", "serve", sink_ior) + ["--unix"], "floor1-sink")
+        own = start([sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
+                     "--peer-ior-file", sink_ior, "--unix", "--rate", str(settings.rate),
+                     "--duration", str(duration), "--calls", str(calls)], "floor1-python")
+        wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
+                   what="bench.floor both's IOR")
+        start(_floor_argv("cxx", "call", own_ior) + [
+            "--rate", str(settings.rate * PEER_RATE_FACTOR), "--duration", str(duration + 2),
+            "--calls", str(calls), "--steady"], "floor1-caller")
+        own.popen.wait(duration * 3 + 30)
+        output = own.output()
+    finally:
+        for proc in reversed(started):
+            proc.stop()
+    try:
+        used, loop_used, count = output.split()[-3:]
+        used, loop_used, cycles = float(used), float(loop_used), int(count) / calls
+    except ValueError:
+        raise CaseError("bench.floor both failed:\n" + output[-2000:]) from None
+    # the process's CPU over its loop (process_time: the ORB thread's serving included)
+    wall = cycles / settings.rate
+    return {"transport": "unix", "peer": "cxx", "calls_per_cycle": calls,
+            "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
+            "loop_thread_cpu_pct": loop_used / wall * 100.0,
+            "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
 
 
 def _floor_argv(side, command, ior):
@@ -390,9 +437,12 @@ def instrumented(settings, runtime, python, throughput=True):
     steps = []
     with session:
         time.sleep(settings.warmup)
-        start = time.monotonic_ns()
-        time.sleep(settings.duration)
-        end = time.monotonic_ns()
+        sampler = ProcSampler(session.comp.pid, settings.duration,
+                              profile.thread_names(session.comp.pid))
+        with sampler:
+            start = time.monotonic_ns()
+            time.sleep(settings.duration)
+            end = time.monotonic_ns()
         session.check_alive()
         for rate in rates:
             session.link.set_rate(session.refs["comp"], rate)
@@ -416,6 +466,7 @@ def instrumented(settings, runtime, python, throughput=True):
     window = {key: values[keep] for key, values in host.items()}
     result["timing"] = stats.period_stats(window["starts"], settings.rate)
     result["cost"] = cost_result(window, settings.rate)
+    result["cost"].update(ec_thread_split(sampler.result(), window, start, end))
     if session.recordings is not None:
         result["latency_split"] = latency_split(session.recordings, window["starts"])
     if throughput:
@@ -426,11 +477,31 @@ def instrumented(settings, runtime, python, throughput=True):
 def cost_result(window, rate):
     """onExecute durations, split into OutPort.write, InPort.isNew/read and the rest."""
     summary = stats.summary_ms(window["costs"])
-    return {"on_execute_ms": summary,
-            "on_execute_p99_pct_of_period": summary["p99"] * rate / 10.0,
+    out = {"on_execute_ms": summary,
+           "on_execute_p99_pct_of_period": summary["p99"] * rate / 10.0,
             "in_port_writes_ms": stats.summary_ms(window["writes"]),
             "in_port_reads_ms": stats.summary_ms(window["reads"]),
-            "rest_ms": stats.summary_ms(window["costs"] - window["writes"] - window["reads"])}
+           "rest_ms": stats.summary_ms(window["costs"] - window["writes"] - window["reads"])}
+    if "cpu" in window:     # a baseline checkout's bench.host may not record it
+        out["on_execute_cpu_ms"] = stats.summary_ms(window["cpu"])
+    return out
+
+
+def ec_thread_split(resources, window, start_ns, end_ns):
+    """The EC thread's CPU per cycle over the window, and how much of it onExecute used
+    (bench.host's thread CPU clock) -- the rest is the EC's own: its loop, the sleep and
+    wake-up, the callbacks around onExecute."""
+    threads = [t for t in resources.get("threads", []) if ".ec" in t["name"]]
+    cycles = len(window["starts"])
+    if not threads or not cycles or "cpu" not in window:
+        return {}
+    span_s = (end_ns - start_ns) / 1e9
+    ec_us = threads[0]["cpu_pct"] / 100.0 * span_s / cycles * 1e6
+    on_execute_us = float(window["cpu"].mean()) / 1e3
+    return {"ec_thread_cpu_us_per_cycle": ec_us, "on_execute_cpu_us_mean": on_execute_us,
+            "ec_outside_on_execute_cpu_us": ec_us - on_execute_us,
+            "process_cpu_pct": resources.get("cpu_pct"),
+            "threads": resources.get("threads", [])}
 
 
 def throughput_result(starts, windows, limit_pct=10.0, kept_pct=99.0):

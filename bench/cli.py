@@ -86,6 +86,9 @@ def parse_args(argv):
     p.add_argument("--chrt", type=int, default=0, metavar="N",
                    help="run the component and the peer processes, every thread, under "
                         "chrt -f N (both runtimes alike; needs root or an rtprio limit)")
+    p.add_argument("--chrt-bare", action="store_true",
+                   help="with --chrt: the bare loop under chrt -f N as well, so that it is "
+                        "compared under the same scheduling")
     p.add_argument("--background-load", type=int, default=0, metavar="N",
                    help="run N busy processes (bench/load.py, about half a core each) "
                         "for the whole invocation: numbers under a reproducible load")
@@ -190,7 +193,8 @@ def main(argv=None):
                               sample_interval=5.0 if args.duration >= 120 else 1.0,
                               profile_s=args.profile, warmup=args.warmup,
                               subscription=args.subscription, peer=not args.no_peer,
-                              ec_priority=args.ec_priority, chrt=args.chrt, workdir=workdir,
+                              ec_priority=args.ec_priority, chrt=args.chrt,
+                              chrt_bare=args.chrt_bare, workdir=workdir,
                               netns=args.netns, peer_kind=args.peer,
                               peer_tcp_only=args.peer_tcp_only,
                               baseline_dir=args.baseline or "")
@@ -210,6 +214,7 @@ def main(argv=None):
                      "warmup_s": args.warmup, "subscription": args.subscription,
                      "peer": not args.no_peer, "ec_priority": args.ec_priority,
                      "background_load": args.background_load, "chrt": args.chrt,
+                     "chrt_bare": args.chrt_bare,
                      "netns": args.netns, "peer_kind": args.peer,
                      "peer_tcp_only": args.peer_tcp_only,
                      "baseline": args.baseline,

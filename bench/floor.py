@@ -11,6 +11,13 @@ cycle (two calls made, two served).
 
     python -m bench.floor serve --ior-file FILE [--unix]
     python -m bench.floor call --ior-file FILE --rate 1000 --duration 10 --calls 2
+    python -m bench.floor both --ior-file FILE --peer-ior-file PEER [--unix] --rate 1000 ...
+
+``both`` is the component's pattern in one process: it serves puts (its sink's IOR in
+FILE) and, once PEER exists, makes ``--calls`` puts per cycle to the sink named there
+for ``--duration``; with a peer that also makes two puts per cycle to it, the process's
+CPU is what these ports cost a Python component in one process (GIL hand-overs
+between the loop and the ORB thread included) before any runtime work.
 
 ``--unix``: the server also publishes omniORB's Unix-domain endpoint (as the project's
 rtc.conf does), which the client then uses.
@@ -74,6 +81,30 @@ def call(ior_file, rate, duration, calls):
     orb.destroy()
 
 
+def both(ior_file, peer_ior_file, rate, duration, calls, unix=False):
+    """Serve (as serve()) and, once peer_ior_file exists, put to that sink at rate x calls
+    for duration; print the CPU seconds of the process and of the loop's thread over the
+    loop, and the puts made."""
+    orb = CORBA.ORB_init(["floor"] + ORB_ARGS + ["-ORBendPoint", "giop:unix:"] * unix,
+                         CORBA.ORB_ID)
+    poa = orb.resolve_initial_references("RootPOA")
+    poa._get_the_POAManager().activate()
+    ref = poa.servant_to_reference(_Sink())
+    with open(ior_file + ".tmp", "w", encoding="ascii") as f:
+        f.write(orb.object_to_string(ref))
+    os.replace(ior_file + ".tmp", ior_file)
+    while not os.path.exists(peer_ior_file):
+        time.sleep(0.01)
+    with open(peer_ior_file, encoding="ascii") as f:
+        sink = orb.string_to_object(f.read())._narrow(OpenRTM.InPortCdr)
+    sink.put(PAYLOAD)
+    count = max(1, round(duration * rate))
+    thread0 = time.thread_time()
+    used = _loop(sink, rate, count, calls)
+    print("%f %f %d" % (used, time.thread_time() - thread0, count * calls), flush=True)
+    orb.destroy()
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -85,8 +116,17 @@ def main(argv=None):
     c.add_argument("--rate", type=float, default=1000.0)
     c.add_argument("--duration", type=float, default=10.0)
     c.add_argument("--calls", type=int, default=2)
+    b = sub.add_parser("both")
+    b.add_argument("--ior-file", required=True)
+    b.add_argument("--peer-ior-file", required=True)
+    b.add_argument("--unix", action="store_true", help="publish giop:unix: as well")
+    b.add_argument("--rate", type=float, default=1000.0)
+    b.add_argument("--duration", type=float, default=10.0)
+    b.add_argument("--calls", type=int, default=2)
     args = parser.parse_args(argv)
-    if args.command == "serve":
+    if args.command == "both":
+        both(args.ior_file, args.peer_ior_file, args.rate, args.duration, args.calls, args.unix)
+    elif args.command == "serve":
         serve(args.ior_file, args.unix)
     else:
         call(args.ior_file, args.rate, args.duration, args.calls)

@@ -2,7 +2,8 @@
 
 The component file is loaded as a module, its class's ``onExecute`` is wrapped with two
 monotonic clock reads (about 0.1 µs each) that record when each cycle's onExecute started
-and how long it took -- and the runtime's ``OutPort.write`` and ``InPort.isNew``/``read``
+and how long it took, and two reads of the thread's CPU clock (the CPU it used: the
+round trips' waiting is not in it) -- and the runtime's ``OutPort.write`` and ``InPort.isNew``/``read``
 likewise, to split that time -- and the file's own ``main`` is run. The component, its runtime
 and its ports are the real ones; only the measurement is added. Up to ``--capacity``
 cycles are kept; when the file ``<out>.dump`` appears, a helper thread writes them to
@@ -32,28 +33,32 @@ def load(path):
 
 
 class Recorder:
-    """Per cycle: when onExecute started, how long it took, and how much of that was spent
-    in OutPort.write and in InPort.isNew/read (wrapped likewise)."""
+    """Per cycle: when onExecute started, how long it took, the CPU it used, and how much
+    of its time was spent in OutPort.write and in InPort.isNew/read (wrapped likewise)."""
 
     def __init__(self, capacity):
         self.capacity, self.i = capacity, 0
         self.arrays = {name: array("q", bytes(8 * capacity))
-                       for name in ("starts", "costs", "writes", "reads")}
+                       for name in ("starts", "costs", "cpu", "writes", "reads")}
         self.acc = [0, 0]    # ns in writes, reads during the current onExecute
 
     def wrap_on_execute(self, cls):
         on_execute, clock, acc = cls.onExecute, time.monotonic_ns, self.acc
-        starts, costs = self.arrays["starts"], self.arrays["costs"]
+        cpu_clock = time.thread_time_ns
+        starts, costs, cpu = self.arrays["starts"], self.arrays["costs"], self.arrays["cpu"]
         writes, reads = self.arrays["writes"], self.arrays["reads"]
 
         def timed_on_execute(component, ec_id):
             acc[0] = acc[1] = 0
+            c0 = cpu_clock()
             t0 = clock()
             ret = on_execute(component, ec_id)
             t1 = clock()
+            c1 = cpu_clock()
             i = self.i
             if i < self.capacity:
                 starts[i], costs[i], writes[i], reads[i] = t0, t1 - t0, acc[0], acc[1]
+                cpu[i] = c1 - c0
                 self.i = i + 1
             return ret
 

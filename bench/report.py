@@ -25,6 +25,9 @@ FIGURES = (
     ("cost.in_port_writes_ms.p50", "- of which OutPort.write p50", "ms", "low"),
     ("cost.in_port_reads_ms.p50", "- of which InPort.isNew/read p50", "ms", "low"),
     ("cost.rest_ms.p50", "- of which the rest p50 (component code)", "ms", "info"),
+    ("cost.on_execute_cpu_ms.p50", "onExecute CPU p50 (thread CPU clock)", "ms", "low"),
+    ("cost.ec_thread_cpu_us_per_cycle", "EC thread CPU per cycle", "us", "low"),
+    ("cost.ec_outside_on_execute_cpu_us", "- of which outside onExecute", "us", "low"),
     ("latency.thpos_th.p50", "ThPos->Th p50", "ms", "low"),
     ("latency.thpos_th.p99", "ThPos->Th p99", "ms", "low"),
     ("latency.thpos_th.max", "ThPos->Th max", "ms", "low"),
@@ -205,6 +208,14 @@ def details(results):
                                    _fmt(f["client_cpu_us_per_call"]),
                                    _fmt(f["server_cpu_us_per_call"]),
                                    _fmt(f["four_ports_cpu_pct"])))
+    one = fl.get("one_process_cxx", {})
+    if "cpu_pct" in one:
+        lines.append("omniORBpy floor in one process (C++ peer's pattern: %d puts made and %d "
+                     "served per cycle, unix): %s %% of a core (the loop's thread %s, the "
+                     "ORB's %s), %s us per cycle" % (
+                         one["calls_per_cycle"], one["calls_per_cycle"], _fmt(one["cpu_pct"]),
+                         _fmt(one.get("loop_thread_cpu_pct")),
+                         _fmt(one.get("other_threads_cpu_pct")), _fmt(one["cpu_us_per_cycle"])))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:
@@ -266,7 +277,8 @@ def header(results):
     extra = (", component EC thread at SCHED_FIFO %d" % s["ec_priority"]
              if s.get("ec_priority") else "")
     if s.get("chrt"):
-        extra += ", component and peer processes under chrt -f %d" % s["chrt"]
+        extra += ", component and peer processes%s under chrt -f %d" % (
+            " and the bare loop" if s.get("chrt_bare") else "", s["chrt"])
     if s.get("background_load"):
         extra += ", %d background load processes" % s["background_load"]
     if s.get("netns"):
@@ -296,7 +308,9 @@ def peer_line(results):
 
 
 # the figures of an A/B run (--baseline), this checkout against the baseline checkout
-AB_FIGURES = ("resources.cpu_pct", "resources.cpu_us_per_cycle", "timing.achieved_rate_hz", "timing.period_ms.p99",
+AB_FIGURES = ("resources.cpu_pct", "resources.cpu_us_per_cycle", "cost.ec_thread_cpu_us_per_cycle",
+              "cost.ec_outside_on_execute_cpu_us", "cost.on_execute_cpu_ms.p50",
+              "timing.achieved_rate_hz", "timing.period_ms.p99",
               "timing.overrun_pct", "output_timing.period_ms.p99", "cost.on_execute_ms.p50",
               "cost.on_execute_ms.p99", "cost.in_port_writes_ms.p50", "latency.thpos_th.p50",
               "latency.jointvel_jointgripvel.p50")

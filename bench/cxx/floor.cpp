@@ -4,10 +4,11 @@
 // of the C++ peer (two puts back to back per cycle from one thread).
 //
 //     bench-floor-cxx serve --ior-file FILE [--unix]
-//     bench-floor-cxx call --ior-file FILE --rate 1000 --duration 10 --calls 2
+//     bench-floor-cxx call --ior-file FILE --rate 1000 --duration 10 --calls 2 [--steady]
 //
 // Same arguments and output as bench/floor.py: "call" runs the loop alone for half of
-// duration, then with the puts, and prints "CPU_ALONE CPU_WITH_CALLS PUTS" (seconds).
+// duration, then with the puts, and prints "CPU_ALONE CPU_WITH_CALLS PUTS" (seconds);
+// --steady: the puts for the whole duration (a peer of `bench.floor both`).
 // Every endpoint is on 127.0.0.1 (and, with --unix, omniORB's Unix-domain transport).
 #include <rtm/idl/DataPort_OpenRTMSkel.h>
 
@@ -86,15 +87,15 @@ int main(int argc, char** argv)
       return usage();
     }
   std::string command(argv[1]), ior_file;
-  bool unix_endpoint = false;
+  bool unix_endpoint = false, steady = false;
   double rate = 1000.0, duration = 10.0;
   int calls = 2;
   for (int i = 2; i < argc; ++i)
     {
       std::string arg(argv[i]);
-      if (arg == "--unix")
+      if (arg == "--unix" || arg == "--steady")
         {
-          unix_endpoint = true;
+          (arg == "--unix" ? unix_endpoint : steady) = true;
           continue;
         }
       if (i + 1 >= argc)
@@ -164,12 +165,12 @@ int main(int argc, char** argv)
   data.length(PAYLOAD);
   std::memset(data.get_buffer(), 0, PAYLOAD);
   sink->put(data);  // connect before measuring
-  long count = static_cast<long>(duration * rate / 2 + 0.5);
+  long count = static_cast<long>(duration * rate / (steady ? 1 : 2) + 0.5);
   if (count < 1)
     {
       count = 1;
     }
-  double alone = loop(sink, data, rate, count, 0);
+  double alone = steady ? 0.0 : loop(sink, data, rate, count, 0);
   double with_calls = loop(sink, data, rate, count, calls);
   std::printf("%f %f %ld\n", alone, with_calls, count * calls);
   std::fflush(stdout);
