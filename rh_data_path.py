@@ -66,6 +66,9 @@ class DataPath:
         self.joint_grip_vel = [0.0] * (jointnum + 1)
         self.status = [float(gl.ERROR), float(gl.Condition.UNKNOWN), UNKNOWN_WIDTH, 0.0, 0.0]
         self._jointvel = [0.0] * jointnum
+        # what each port's samples hold, for the drop warning (made here, not per sample)
+        self._expected = {"ThPos": "%d joint angles + width" % jointnum,
+                          "JointVel": "%d joint velocities" % jointnum}
 
     def reset(self, now: float) -> None:
         """Forget the inputs (at activation): no width yet, joint velocities stale, zeros out."""
@@ -85,7 +88,7 @@ class DataPath:
         width); nothing of a dropped sample is used.
         """
         n = self.jointnum
-        if not self._valid("ThPos", values, n + 1, now, "%d joint angles + width" % n):
+        if not self._valid("ThPos", values, n + 1, now):
             return False
         self.th[:] = values[:n]     # one slice store: joint_angles never sees half a sample
         self.width = values[n] / self._per_metre
@@ -100,19 +103,17 @@ class DataPath:
 
     def take_jointvel(self, values: Sequence[float], now: float) -> bool:
         """A JointVel sample; it stays in use until ``jointvel_timeout`` after ``now``."""
-        n = self.jointnum
-        if not self._valid("JointVel", values, n, now, "%d joint velocities" % n):
+        if not self._valid("JointVel", values, self.jointnum, now):
             return False
         self._jointvel[:] = values
         self._jointvel_time = now
         return True
 
-    def _valid(self, port: str, values: Sequence[float], length: int, now: float,
-               what: str) -> bool:
+    def _valid(self, port: str, values: Sequence[float], length: int, now: float) -> bool:
         if len(values) == length and self._within_bounds(port, values):
             return True
         if len(values) != length:
-            problem = "%d values, expected %d (%s)" % (len(values), length, what)
+            problem = "%d values, expected %d (%s)" % (len(values), length, self._expected[port])
         else:
             try:
                 rh.check_finite(values, port)
