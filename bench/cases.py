@@ -139,6 +139,9 @@ def _floor_one_process(settings, calls):
     in one process as the component has them."""
     work = settings.workdir
     sink_ior, own_ior = (os.path.join(work, "floor1-%s.ior" % n) for n in ("sink", "own"))
+    for stale in (sink_ior, own_ior):   # of an earlier call in the same directory
+        if os.path.exists(stale):
+            os.remove(stale)
     env = env_for("embedded")
     duration = min(settings.duration, 20.0)
     started = []

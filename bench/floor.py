@@ -39,7 +39,8 @@ class _Sink(OpenRTM__POA.InPortCdr):
         return OpenRTM.PORT_OK
 
 
-def serve(ior_file, unix=False):
+def _serving(ior_file, unix):
+    """An ORB serving one _Sink, its IOR written to ior_file; the ORB."""
     orb = CORBA.ORB_init(["floor"] + ORB_ARGS + ["-ORBendPoint", "giop:unix:"] * unix,
                          CORBA.ORB_ID)
     poa = orb.resolve_initial_references("RootPOA")
@@ -48,7 +49,11 @@ def serve(ior_file, unix=False):
     with open(ior_file + ".tmp", "w", encoding="ascii") as f:
         f.write(orb.object_to_string(ref))
     os.replace(ior_file + ".tmp", ior_file)
-    orb.run()
+    return orb
+
+
+def serve(ior_file, unix=False):
+    _serving(ior_file, unix).run()
 
 
 def _loop(sink, rate, count, calls):
@@ -85,14 +90,7 @@ def both(ior_file, peer_ior_file, rate, duration, calls, unix=False):
     """Serve (as serve()) and, once peer_ior_file exists, put to that sink at rate x calls
     for duration; print the CPU seconds of the process and of the loop's thread over the
     loop, and the puts made."""
-    orb = CORBA.ORB_init(["floor"] + ORB_ARGS + ["-ORBendPoint", "giop:unix:"] * unix,
-                         CORBA.ORB_ID)
-    poa = orb.resolve_initial_references("RootPOA")
-    poa._get_the_POAManager().activate()
-    ref = poa.servant_to_reference(_Sink())
-    with open(ior_file + ".tmp", "w", encoding="ascii") as f:
-        f.write(orb.object_to_string(ref))
-    os.replace(ior_file + ".tmp", ior_file)
+    orb = _serving(ior_file, unix)
     while not os.path.exists(peer_ior_file):
         time.sleep(0.01)
     with open(peer_ior_file, encoding="ascii") as f:
