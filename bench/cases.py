@@ -4,7 +4,8 @@
 - ``floor``: bare omniORBpy puts between two processes (:mod:`bench.floor`): the CPU any
   runtime on omniORBpy pays per data-port sample here;
 - ``main``: the unmodified component (``python RH_HandCtrlWrapper.py -f rtc.conf``) with
-  the peer (:mod:`bench.peer`) on all four data ports (flush subscriptions, so every
+  the peer (:mod:`bench.peer`, or with ``peer_kind`` "cxx" the C++ one of
+  :mod:`bench.cxxpeer`) on all four data ports (flush subscriptions, so every
   cycle's JointGripVel is sent): ThPos->Th and JointVel->JointGripVel latency, CPU and
   memory from /proc, and the output timing (period of the JointGripVel time stamps the
   component writes each cycle);
@@ -21,13 +22,13 @@ import time
 
 import numpy as np
 
-from bench import procs, profile, stats
+from bench import cxxpeer, procs, profile, stats
 from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 from rh_lab import netns
 from rh_lab.processes import NamingService, Process, omninames_binary, port_open, wait_until
 
-COMPONENT_FILE = os.path.join(REPO, "RH_HandCtrlWrapper.py")
+COMPONENT_NAME = "RH_HandCtrlWrapper.py"
 COMPONENT_CLASS = "RH_HandCtrlWrapper"
 INSTANCE = "RH_HandCtrlWrapper0"
 PEER = "BenchPeer0"
@@ -59,17 +60,24 @@ class Settings:
     peer: bool = True               # False: no peer, no port connected (diagnostic)
     ec_priority: int = 0            # exec_cxt.periodic.priority of the component (0: none)
     chrt: int = 0                   # run the component and the peer under chrt -f N (0: no)
+    chrt_bare: bool = False         # with chrt: the bare loop too
     warmup: float = 1.0             # s after activation before a window: first allocations, caches
     workdir: str = "."
     peer_python: str = sys.executable
+    peer_kind: str = "python"       # "python": bench/peer.py on rtmlite; "cxx": bench/cxx
+    peer_tcp_only: bool = False     # the peer publishes loopback TCP only (no giop:unix:)
     netns: bool = False             # component and peer on two network namespaces (veth)
+    baseline_dir: str = ""          # runtime "baseline": the component and rtmlite of this checkout
 
 
 def _bare_run(settings, rate, duration, name):
     """Tick times of one bare-loop process (warm-up included)."""
     out = os.path.join(settings.workdir, name + ".npz")
-    proc = Process([sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
-                    "--duration", str(duration), "--out", out],
+    argv = [sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
+            "--duration", str(duration), "--out", out]
+    if settings.chrt and settings.chrt_bare:
+        argv = ["chrt", "-f", str(settings.chrt)] + argv
+    proc = Process(argv,
                    env=env_for("embedded"), cwd=REPO, name=name)
     try:
         proc.popen.wait(duration * 3 + 60)
@@ -105,36 +113,100 @@ def bare(settings, throughput=False):
 
 def floor(settings, calls=2):
     """bench.floor: CPU per bare omniORBpy put, made and served, at settings.rate x calls,
-    over the Unix-domain transport (what the project's rtc.conf publishes) and over TCP."""
+    over the Unix-domain transport (what the project's rtc.conf publishes) and over TCP.
+    With the C++ peer (``peer_kind`` "cxx") also ``cxx``: the Python side against the
+    C++ counterpart of bench/cxx/floor.cpp (a Python client putting to a C++ servant,
+    a C++ client putting to a Python servant), the C++ peer's call pattern."""
     result = _floor(settings, calls, unix=True)
     result["tcp"] = _floor(settings, calls, unix=False)
+    if settings.peer_kind == "cxx":
+        result["one_process_cxx"] = _floor_one_process(settings, calls)
+        made = _floor(settings, calls, unix=True, server="cxx")
+        served = _floor(settings, calls, unix=True, client="cxx")
+        client_us, server_us = made["client_cpu_us_per_call"], served["server_cpu_us_per_call"]
+        result["cxx"] = {"transport": "unix", "peer": "cxx", "calls_per_s": made["calls_per_s"],
+                         "client_cpu_us_per_call": client_us, "server_cpu_us_per_call": server_us,
+                         "cxx_client_cpu_us_per_call": served["client_cpu_us_per_call"],
+                         "cxx_server_cpu_us_per_call": made["server_cpu_us_per_call"],
+                         "four_ports_cpu_pct": 2 * (client_us + server_us) * settings.rate / 1e4}
     return result
 
 
-def _floor(settings, calls, unix):
-    ior = os.path.join(settings.workdir, "floor-%s.ior" % ("unix" if unix else "tcp"))
+def _floor_one_process(settings, calls):
+    """``bench.floor both`` between two C++ processes of bench/cxx/floor.cpp: one Python
+    process serving `calls` puts per cycle from a C++ caller at the peer's rate and making
+    `calls` per cycle to a C++ servant -- the component's four ports and nothing else,
+    in one process as the component has them."""
+    work = settings.workdir
+    sink_ior, own_ior = (os.path.join(work, "floor1-%s.ior" % n) for n in ("sink", "own"))
+    for stale in (sink_ior, own_ior):   # of an earlier call in the same directory
+        if os.path.exists(stale):
+            os.remove(stale)
     env = env_for("embedded")
-    server = Process([sys.executable, "-m", "bench.floor", "serve", "--ior-file", ior]
-                     + ["--unix"] * unix, env=env, cwd=REPO, name="floor-serve")
+    duration = min(settings.duration, 20.0)
+    started = []
+
+    def start(argv, name):
+        started.append(Process(argv, env=env, cwd=REPO, name=name))
+        return started[-1]
+    try:
+        start(_floor_argv("cxx", "serve", sink_ior) + ["--unix"], "floor1-sink")
+        own = start([sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
+                     "--peer-ior-file", sink_ior, "--unix", "--rate", str(settings.rate),
+                     "--duration", str(duration), "--calls", str(calls)], "floor1-python")
+        wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
+                   what="bench.floor both's IOR")
+        start(_floor_argv("cxx", "call", own_ior) + [
+            "--rate", str(settings.rate * PEER_RATE_FACTOR), "--duration", str(duration + 2),
+            "--calls", str(calls), "--steady"], "floor1-caller")
+        own.popen.wait(duration * 3 + 30)
+        output = own.output()
+    finally:
+        for proc in reversed(started):
+            proc.stop()
+    try:
+        used, loop_used, count = output.split()[-3:]
+        used, loop_used, cycles = float(used), float(loop_used), int(count) / calls
+    except ValueError:
+        raise CaseError("bench.floor both failed:\n" + output[-2000:]) from None
+    # the process's CPU over its loop (process_time: the ORB thread's serving included)
+    wall = cycles / settings.rate
+    return {"transport": "unix", "peer": "cxx", "calls_per_cycle": calls,
+            "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
+            "loop_thread_cpu_pct": loop_used / wall * 100.0,
+            "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
+
+
+def _floor_argv(side, command, ior):
+    if side == "cxx":
+        return [cxxpeer.floor_executable(), command, "--ior-file", ior]
+    return [sys.executable, "-m", "bench.floor", command, "--ior-file", ior]
+
+
+def _floor(settings, calls, unix, server="python", client="python"):
+    ior = os.path.join(settings.workdir, "floor-%s-%s-%s.ior" % (
+        "unix" if unix else "tcp", server, client))
+    env = env_for("embedded")
+    server_proc = Process(_floor_argv(server, "serve", ior) + ["--unix"] * unix, env=env,
+                          cwd=REPO, name="floor-serve")
     try:
         deadline = time.monotonic() + 30
         while not os.path.exists(ior):
-            if not server.alive() or time.monotonic() > deadline:
-                raise CaseError("floor server did not start:\n" + server.output()[-2000:])
+            if not server_proc.alive() or time.monotonic() > deadline:
+                raise CaseError("floor server did not start:\n" + server_proc.output()[-2000:])
             time.sleep(0.05)
         duration = min(settings.duration, 20.0)
         time.sleep(0.2)  # the server finishes start-up (its CPU so far is not the calls')
-        server_cpu0 = procs.proc_cpu_s(server.pid)
-        client = Process([sys.executable, "-m", "bench.floor", "call", "--ior-file", ior,
-                          "--rate", str(settings.rate), "--duration", str(2 * duration),
-                          "--calls", str(calls)], env=env, cwd=REPO,
-                         name="floor-call")
-        client.popen.wait(duration * 6 + 30)
-        output = client.output()
-        client.stop()
-        server_cpu = procs.proc_cpu_s(server.pid) - server_cpu0
+        server_cpu0 = procs.proc_cpu_s(server_proc.pid)
+        client_proc = Process(_floor_argv(client, "call", ior) + [
+            "--rate", str(settings.rate), "--duration", str(2 * duration),
+            "--calls", str(calls)], env=env, cwd=REPO, name="floor-call")
+        client_proc.popen.wait(duration * 6 + 30)
+        output = client_proc.output()
+        client_proc.stop()
+        server_cpu = procs.proc_cpu_s(server_proc.pid) - server_cpu0
     finally:
-        server.stop()
+        server_proc.stop()
     try:
         alone, with_calls, count = output.split()[-3:]
         alone, with_calls, count = float(alone), float(with_calls), int(count)
@@ -143,6 +215,7 @@ def _floor(settings, calls, unix):
     client_us = (with_calls - alone) / count * 1e6
     server_us = server_cpu / count * 1e6   # it served nothing else
     return {"transport": "unix" if unix else "tcp", "calls_per_s": settings.rate * calls,
+            "server": server, "client": client,
             "loop_alone_cpu_pct": alone / duration * 100.0,
             "client_cpu_us_per_call": client_us, "server_cpu_us_per_call": server_us,
             # the component at the nominal rate: 2 puts made (Th, JointGripVel), 2 served
@@ -158,14 +231,15 @@ class Session:
         self.host_out, self.host_capacity = host_out, host_capacity
         self.procs = []
         self.naming = self.link = self.lab = self.peer = None
-        self.peer_out = os.path.join(settings.workdir, "%s-peer.npz" % tag)
+        self.peer_out = os.path.join(settings.workdir, "%s-peer.%s" % (
+            tag, "bin" if settings.peer_kind == "cxx" else "npz"))
 
-    def _start(self, argv, env, name, host=None):
+    def _start(self, argv, env, name, host=None, cwd=REPO):
         if host is not None:
             argv = host.command(argv)
         if self.settings.chrt:      # every thread of the process, the ORB's too
             argv = ["chrt", "-f", str(self.settings.chrt)] + argv
-        proc = Process(argv, env=env, cwd=REPO, name="%s-%s" % (self.tag, name))
+        proc = Process(argv, env=env, cwd=cwd, name="%s-%s" % (self.tag, name))
         self.procs.append(proc)
         return proc
 
@@ -191,23 +265,34 @@ class Session:
         s = self.settings
         workdir = s.workdir
         naming, comp_host, peer_host = self._hosts()
+        peer_endpoint = peer_host.address if peer_host else (
+            "127.0.0.1" if s.peer_tcp_only else None)
         peer_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-peer.conf"), naming,
                                    s.rate * PEER_RATE_FACTOR, component=False,
-                                   endpoint=peer_host and peer_host.address)
+                                   endpoint=peer_endpoint)
         comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"), naming,
                                    s.rate, ec_priority=s.ec_priority,
                                    endpoint=comp_host and comp_host.address)
         if s.peer:
-            self.peer = self._start([s.peer_python, "-m", "bench.peer", "-f", peer_conf,
-                                     "--out", self.peer_out, "--jointnum", str(s.jointnum)],
-                                    env_for("embedded"), "peer", peer_host)
+            if s.peer_kind == "cxx":
+                argv = cxxpeer.argv(peer_conf, self.peer_out, s.jointnum)
+            else:
+                argv = [s.peer_python, "-m", "bench.peer", "-f", peer_conf, "--out",
+                        self.peer_out, "--jointnum", str(s.jointnum)]
+            self.peer = self._start(argv, env_for("embedded"), "peer", peer_host)
+        # "baseline": the same runtime from another checkout (its directory first on the
+        # path and as the working directory, which `python -m` puts before PYTHONPATH)
+        code = s.baseline_dir if self.runtime == "baseline" else REPO
+        component = os.path.join(code, COMPONENT_NAME)
+        env = env_for("embedded" if self.runtime == "baseline" else self.runtime)
+        env["PYTHONPATH"] = code
         if self.host_out:
-            argv = [self.python, "-m", "bench.host", "--component", COMPONENT_FILE,
+            argv = [self.python, "-m", "bench.host", "--component", component,
                     "--class", COMPONENT_CLASS, "--capacity", str(self.host_capacity),
                     "--out", self.host_out, "--", "-f", comp_conf]
         else:
-            argv = [self.python, COMPONENT_FILE, "-f", comp_conf]
-        self.comp = self._start(argv, env_for(self.runtime), "comp", comp_host)
+            argv = [self.python, component, "-f", comp_conf]
+        self.comp = self._start(argv, env, "comp", comp_host, cwd=code)
         try:
             self.link = Link(naming)
             refs = {"comp": self.link.resolve(INSTANCE)}
@@ -244,6 +329,8 @@ class Session:
             self.lab.close()
         if not os.path.exists(self.peer_out):
             return None
+        if self.settings.peer_kind == "cxx":
+            return cxxpeer.load(self.peer_out)
         with np.load(self.peer_out) as data:
             return {key: data[key] for key in data.files}
 
@@ -329,6 +416,9 @@ def main(settings, runtime, python):
                                                              skip_s=settings.duration / 2)
         resources["rss_growth_kib"] = float(series["rss_kib"][-1] - series["rss_kib"][0])
         resources["rss_series"] = series
+    rate = result.get("output_timing", {}).get("achieved_rate_hz")
+    if rate and "cpu_pct" in resources:   # comparable between windows of different loads
+        resources["cpu_us_per_cycle"] = resources["cpu_pct"] / 100.0 / rate * 1e6
     result["resources"] = resources
     if peer is not None:
         result["peer_cpu_pct"] = peer.result().get("cpu_pct")
@@ -350,9 +440,12 @@ def instrumented(settings, runtime, python, throughput=True):
     steps = []
     with session:
         time.sleep(settings.warmup)
-        start = time.monotonic_ns()
-        time.sleep(settings.duration)
-        end = time.monotonic_ns()
+        sampler = ProcSampler(session.comp.pid, settings.duration,
+                              profile.thread_names(session.comp.pid))
+        with sampler:
+            start = time.monotonic_ns()
+            time.sleep(settings.duration)
+            end = time.monotonic_ns()
         session.check_alive()
         for rate in rates:
             session.link.set_rate(session.refs["comp"], rate)
@@ -376,6 +469,7 @@ def instrumented(settings, runtime, python, throughput=True):
     window = {key: values[keep] for key, values in host.items()}
     result["timing"] = stats.period_stats(window["starts"], settings.rate)
     result["cost"] = cost_result(window, settings.rate)
+    result["cost"].update(ec_thread_split(sampler.result(), window, start, end))
     if session.recordings is not None:
         result["latency_split"] = latency_split(session.recordings, window["starts"])
     if throughput:
@@ -386,11 +480,31 @@ def instrumented(settings, runtime, python, throughput=True):
 def cost_result(window, rate):
     """onExecute durations, split into OutPort.write, InPort.isNew/read and the rest."""
     summary = stats.summary_ms(window["costs"])
-    return {"on_execute_ms": summary,
-            "on_execute_p99_pct_of_period": summary["p99"] * rate / 10.0,
+    out = {"on_execute_ms": summary,
+           "on_execute_p99_pct_of_period": summary["p99"] * rate / 10.0,
             "in_port_writes_ms": stats.summary_ms(window["writes"]),
             "in_port_reads_ms": stats.summary_ms(window["reads"]),
-            "rest_ms": stats.summary_ms(window["costs"] - window["writes"] - window["reads"])}
+           "rest_ms": stats.summary_ms(window["costs"] - window["writes"] - window["reads"])}
+    if "cpu" in window:     # a baseline checkout's bench.host may not record it
+        out["on_execute_cpu_ms"] = stats.summary_ms(window["cpu"])
+    return out
+
+
+def ec_thread_split(resources, window, start_ns, end_ns):
+    """The EC thread's CPU per cycle over the window, and how much of it onExecute used
+    (bench.host's thread CPU clock) -- the rest is the EC's own: its loop, the sleep and
+    wake-up, the callbacks around onExecute."""
+    threads = [t for t in resources.get("threads", []) if ".ec" in t["name"]]
+    cycles = len(window["starts"])
+    if not threads or not cycles or "cpu" not in window:
+        return {}
+    span_s = (end_ns - start_ns) / 1e9
+    ec_us = threads[0]["cpu_pct"] / 100.0 * span_s / cycles * 1e6
+    on_execute_us = float(window["cpu"].mean()) / 1e3
+    return {"ec_thread_cpu_us_per_cycle": ec_us, "on_execute_cpu_us_mean": on_execute_us,
+            "ec_outside_on_execute_cpu_us": ec_us - on_execute_us,
+            "process_cpu_pct": resources.get("cpu_pct"),
+            "threads": resources.get("threads", [])}
 
 
 def throughput_result(starts, windows, limit_pct=10.0, kept_pct=99.0):

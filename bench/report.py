@@ -25,6 +25,9 @@ FIGURES = (
     ("cost.in_port_writes_ms.p50", "- of which OutPort.write p50", "ms", "low"),
     ("cost.in_port_reads_ms.p50", "- of which InPort.isNew/read p50", "ms", "low"),
     ("cost.rest_ms.p50", "- of which the rest p50 (component code)", "ms", "info"),
+    ("cost.on_execute_cpu_ms.p50", "onExecute CPU p50 (thread CPU clock)", "ms", "low"),
+    ("cost.ec_thread_cpu_us_per_cycle", "EC thread CPU per cycle", "us", "low"),
+    ("cost.ec_outside_on_execute_cpu_us", "- of which outside onExecute", "us", "low"),
     ("latency.thpos_th.p50", "ThPos->Th p50", "ms", "low"),
     ("latency.thpos_th.p99", "ThPos->Th p99", "ms", "low"),
     ("latency.thpos_th.max", "ThPos->Th max", "ms", "low"),
@@ -35,6 +38,7 @@ FIGURES = (
     ("latency.jointvel_jointgripvel.p99", "JointVel->JointGripVel p99", "ms", "low"),
     ("latency.component_stamp_to_peer.p50", "JointGripVel write->arrival p50", "ms", "low"),
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
+    ("resources.cpu_us_per_cycle", "CPU per delivered cycle", "us", "low"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
     ("resources.rss_growth_kib", "RSS growth over the window (abs)", "KiB", "noise"),
     ("resources.rss_growth_kib_per_h", "RSS growth rate (2nd half, fit)", "KiB/h", "info"),
@@ -195,13 +199,23 @@ def details(results):
                                          for name, s in by_name.items())
             for rate, by_name in sorted(steps.items())))
     fl = results.get("orb_floor", {})
-    for f in (fl, fl.get("tcp", {})):
+    for f in (fl, fl.get("tcp", {}), fl.get("cxx", {})):
         if "four_ports_cpu_pct" in f:
-            lines.append("omniORBpy floor (%s): %s us CPU per put made, %s us per put served; "
+            lines.append("omniORBpy floor (%s%s): %s us CPU per put made, %s us per put served; "
                          "four ports at the nominal rate: %s %% of a core before any runtime "
-                         "work" % (f.get("transport", "tcp"), _fmt(f["client_cpu_us_per_call"]),
+                         "work" % (f.get("transport", "tcp"),
+                                   ", against C++" if f.get("peer") == "cxx" else "",
+                                   _fmt(f["client_cpu_us_per_call"]),
                                    _fmt(f["server_cpu_us_per_call"]),
                                    _fmt(f["four_ports_cpu_pct"])))
+    one = fl.get("one_process_cxx", {})
+    if "cpu_pct" in one:
+        lines.append("omniORBpy floor in one process (C++ peer's pattern: %d puts made and %d "
+                     "served per cycle, unix): %s %% of a core (the loop's thread %s, the "
+                     "ORB's %s), %s us per cycle" % (
+                         one["calls_per_cycle"], one["calls_per_cycle"], _fmt(one["cpu_pct"]),
+                         _fmt(one.get("loop_thread_cpu_pct")),
+                         _fmt(one.get("other_threads_cpu_pct")), _fmt(one["cpu_us_per_cycle"])))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:
@@ -211,6 +225,11 @@ def details(results):
                     for t in threads if t["cpu_pct"] >= 0.05]
             peer = ("; the peer process: %s%%" % _fmt(r["peer_cpu_pct"])
                     if "peer_cpu_pct" in r else "")
+            switches = r["resources"].get("context_switches_per_s")
+            if switches is not None:
+                rate = results["settings"]["rate_hz"]
+                peer += "; context switches per cycle: %s (%s involuntary)" % (
+                    _fmt(switches / rate), _fmt(r["resources"]["involuntary_switches_per_s"] / rate))
             lines.append("CPU by thread (%s): %s%s" % (runtime, ", ".join(busy), peer))
         prof = r.get("profile")
         if prof:
@@ -258,15 +277,60 @@ def header(results):
     extra = (", component EC thread at SCHED_FIFO %d" % s["ec_priority"]
              if s.get("ec_priority") else "")
     if s.get("chrt"):
-        extra += ", component and peer processes under chrt -f %d" % s["chrt"]
+        extra += ", component and peer processes%s under chrt -f %d" % (
+            " and the bare loop" if s.get("chrt_bare") else "", s["chrt"])
     if s.get("background_load"):
         extra += ", %d background load processes" % s["background_load"]
     if s.get("netns"):
         extra += ", component and peer on two network namespaces (veth, TCP)"
+    if s.get("baseline"):
+        extra += ", runtime 'baseline' = the component and rtmlite of %s" % s["baseline"]
     settings = "Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s." % (
         s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), extra,
         ",".join(s["cases"]), steps)
-    return [machine, settings]
+    return [machine, settings, peer_line(results)]
+
+
+def peer_line(results):
+    """Which peer ran on the four ports."""
+    if not results["settings"].get("peer", True):
+        return "Peer: none (--no-peer: no port connected)."
+    if results["settings"].get("peer_kind") == "cxx":
+        info = results["machine"].get("cxx_peer", {})
+        peer = "C++, OpenRTM-aist %s (%s) at %s, bench/cxx/bench_peer.cpp" % (
+            info.get("openrtm_version", "?"), info.get("orb", "?"),
+            info.get("openrtm_prefix", "?"))
+    else:
+        peer = "Python, bench/peer.py on rtmlite"
+    if results["settings"].get("peer_tcp_only"):
+        peer += "; it publishes loopback TCP only"
+    return "Peer: %s." % peer
+
+
+# the figures of an A/B run (--baseline), this checkout against the baseline checkout
+AB_FIGURES = ("resources.cpu_pct", "resources.cpu_us_per_cycle", "cost.ec_thread_cpu_us_per_cycle",
+              "cost.ec_outside_on_execute_cpu_us", "cost.on_execute_cpu_ms.p50",
+              "timing.achieved_rate_hz", "timing.period_ms.p99",
+              "timing.overrun_pct", "output_timing.period_ms.p99", "cost.on_execute_ms.p50",
+              "cost.on_execute_ms.p99", "cost.in_port_writes_ms.p50", "latency.thpos_th.p50",
+              "latency.jointvel_jointgripvel.p50")
+
+
+def ab_lines(results, ours="embedded", base="baseline"):
+    """'A/B' lines: each of AB_FIGURES for this checkout, the baseline and their ratio;
+    [] when the run had no baseline."""
+    runtimes = results.get("runtimes", {})
+    if base not in runtimes or ours not in runtimes:
+        return []
+    names = {path: (label, unit) for path, label, unit, _ in FIGURES}
+    lines = ["A/B: %s (this checkout) vs %s (%s)" % (ours, base,
+                                                    results["settings"].get("baseline"))]
+    for path in AB_FIGURES:
+        a, b = get(runtimes[ours], path), get(runtimes[base], path)
+        label, unit = names[path]
+        lines.append("  %-44s %10s %10s  x%s" % ("%s [%s]" % (label, unit), _fmt(a), _fmt(b),
+                                                _fmt(ratio(a, b))))
+    return lines
 
 
 def main(argv=None):
@@ -285,6 +349,9 @@ def main(argv=None):
     extra = details(results)
     if extra:
         print("\n".join("- " + line for line in extra if line))
+    ab = ab_lines(results)
+    if ab:
+        print("\n```\n%s\n```" % "\n".join(ab))
     return 0
 
 
