@@ -508,7 +508,7 @@ def ec_thread_split(resources, window, start_ns, end_ns):
 
 
 def throughput_result(starts, windows, limit_pct=10.0, kept_pct=99.0):
-    """Per step: achieved rate and p99 period error of the ticks; the limit (the issue's
+    """Per step: achieved rate and p99 period error of the ticks; the limit (the benchmark's
     criterion) is the highest rate that passes, ``limit_contiguous_hz`` the highest of the
     unbroken run of passing steps from the lowest (None when none passes);
     ``rate_kept_hz`` the highest rate still delivered at >= kept_pct % of its cycles."""

@@ -1,7 +1,7 @@
 """``python -m bench``: run the cases, print the table, write the JSON.
 
     python -m bench                        # default: 20 s windows, both runtimes if OpenRTM exists
-    python -m bench --full                 # the issue's 10-minute windows
+    python -m bench --full                 # 10-minute windows
     python -m bench --runtime embedded --duration 5 --cases bare,main
     python -m bench --peer cxx             # the C++ OpenRTM-aist peer (bench/cxx/build.sh first)
     python -m bench --baseline DIR         # also the component and rtmlite of checkout DIR
@@ -44,7 +44,7 @@ def parse_args(argv):
     p.add_argument("--duration", type=float, default=20.0,
                    help="seconds per window at the nominal rate (default 20)")
     p.add_argument("--full", action="store_true",
-                   help="the issue's runs: %.0f-minute windows" % (FULL_DURATION_S / 60))
+                   help="the long runs: %.0f-minute windows" % (FULL_DURATION_S / 60))
     p.add_argument("--rate", type=float, default=1000.0, help="nominal rate in Hz (default 1000)")
     p.add_argument("--runtime", choices=RUNTIMES + ("both",), default=None,
                    help="default: both when an OpenRTM interpreter is found, else embedded")

@@ -97,7 +97,7 @@ def comparisons(results, ours="embedded", theirs="openrtm", base="bare_loop"):
 
 
 def targets(results, ours="embedded", theirs="openrtm"):
-    """The issue's targets, each {"target", "value", "limit", "met"} (met None: not measured)."""
+    """The benchmark's targets, each {"target", "value", "limit", "met"} (met None: not measured)."""
     r = dict(results.get("runtimes", {}).get(ours, {}))
     o = results.get("runtimes", {}).get(theirs, {})
     source = "EC ticks"

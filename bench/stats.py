@@ -31,7 +31,7 @@ def period_stats(ticks_ns, rate_hz):
     - ``period_ms``: p50/p99/p99.9/max/mean of the intervals between ticks;
     - ``error_p99_pct``: p99 of |interval - nominal| as a share of the nominal period
       (the throughput criterion);
-    - ``overrun_pct``: share of intervals longer than 1.5 periods (the issue's target);
+    - ``overrun_pct``: share of intervals longer than 1.5 periods (a target of the benchmark);
     - ``mean_period_error_pct`` and ``drift_ms`` / ``drift_ppm``: how far the run's end is
       from where ``n`` nominal periods would put it.
     """
