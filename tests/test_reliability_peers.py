@@ -205,7 +205,7 @@ def test_a_hung_reader_holds_the_writer_once_for_the_call_timeout_then_is_droppe
     out.wait_last(lambda data: data[N] < 0.0, 5.0, "closing")
     wrapper.mark()
     with Stopped(unit) as hang:
-        # (no calls on the wrapper's ports meanwhile: see the xfail test below)
+        # (the profile calls on a port with a hung peer: the test below)
         wrapper.wait_for(r"WARNING: rtmlite.dataports: port RH_HandCtrlWrapper0.JointGripVel: "
                          r"connector \S+ lost \(CORBA.TIMEOUT\(omniORB.TIMEOUT_CallTimedOutOnClient")
         before, since = wrapper.ec_stats(), time.monotonic()
