@@ -20,6 +20,8 @@ import re
 import sys
 import xml.etree.ElementTree as ET
 
+import generated
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TARGET = os.path.join(REPO, "RTC.xml")
 
@@ -248,23 +250,7 @@ def rtc_xml(committed: str | None = None) -> str:
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    check = argv == ["--check"]
-    try:
-        with open(TARGET, encoding="utf-8") as f:
-            committed = f.read()
-    except FileNotFoundError:
-        committed = None
-    text = rtc_xml(committed)
-    if text == committed:
-        return 0
-    if check:
-        print("stale: RTC.xml (run python docs/gen_rtcxml.py)")
-        return 1
-    with open(TARGET, "w", encoding="utf-8") as f:
-        f.write(text)
-    print("updated: RTC.xml")
-    return 0
+    return generated.main(lambda: {TARGET: rtc_xml(generated.committed(TARGET))}, argv)
 
 
 if __name__ == "__main__":

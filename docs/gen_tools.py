@@ -12,6 +12,8 @@ import os
 import re
 import sys
 
+import generated
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOOLS_MD = os.path.join(REPO, "docs", "tools.md")
 COMMANDS = {   # command -> its module in rh_tools
@@ -72,17 +74,7 @@ def text():
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    current, new = text()
-    if current == new:
-        return 0
-    if argv == ["--check"]:
-        print("stale: docs/tools.md (run: python docs/gen_tools.py)")
-        return 1
-    with open(TOOLS_MD, "w", encoding="utf-8") as f:
-        f.write(new)
-    print("updated: docs/tools.md")
-    return 0
+    return generated.main(lambda: {TOOLS_MD: text()[1]}, argv)
 
 
 if __name__ == "__main__":

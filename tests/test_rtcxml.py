@@ -4,6 +4,7 @@ of the running component (rtmlite-rtcd with the committed rtc.conf), read as a t
 them: get_ports, get_configuration, get_component_profile."""
 import importlib.util
 import os
+import sys
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -22,10 +23,10 @@ def attr(node, name):
 
 
 def test_the_committed_rtc_xml_is_the_generated_one():
-    spec = importlib.util.spec_from_file_location(
-        "gen_rtcxml", os.path.join(rtsupport.REPO, "docs", "gen_rtcxml.py"))
-    generator = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(generator)
+    docs = os.path.join(rtsupport.REPO, "docs")
+    if docs not in sys.path:
+        sys.path.insert(0, docs)
+    generator = importlib.import_module("gen_rtcxml")
     with open(RTC_XML, encoding="utf-8") as f:
         committed = f.read()
     assert generator.rtc_xml(committed) == committed, "run: python docs/gen_rtcxml.py"
