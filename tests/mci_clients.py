@@ -107,17 +107,29 @@ def check_motions(found, status):
         assert line["answer"]["id"] == 0, line
         assert line["moving_state"] & MOVING, line
         assert found(step + " settled")["state"] == 0
-    rows = [s[2] for s in status.values() if s[2][0] == codes.Mode.STANDBY]
     ends = [lambda r: (r[4] == codes.Reason.COMPLETED and r[1] == codes.Condition.INTERRUPTED
                        and r[2] == pytest.approx(0.035, abs=TOLERANCE)),
             lambda r: (r[4] == codes.Reason.OBJECT_GRASPED
                        and r[3] == pytest.approx(OBJECT, abs=2e-4)),
             lambda r: (r[4] == codes.Reason.COMPLETED and r[1] == codes.Condition.OPEN
                        and r[2] >= MAX_WIDTH - TOLERANCE)]
-    at = 0
-    for number, end in enumerate(ends):      # the three ends, in this order
-        at = next((i for i in range(at, len(rows)) if end(rows[i])), None)
-        assert at is not None, (MOTION_STEPS[number], rows)
+
+    def missing():
+        """The first motion whose end is not (yet) among the STANDBY samples, in order."""
+        rows = [s[2] for s in status.values() if s[2][0] == codes.Mode.STANDBY]
+        at = 0
+        for number, end in enumerate(ends):      # the three ends, in this order
+            at = next((i for i in range(at, len(rows)) if end(rows[i])), None)
+            if at is None:
+                return MOTION_STEPS[number], rows
+        return None
+
+    # The client sees the end through MCI Common's getState; the GripperStatus sample that
+    # says so reaches the tap on its own connector, which may come later under load.
+    try:
+        rtsupport.wait_until(lambda: missing() is None, 5.0, what="the three motions' ends")
+    except TimeoutError:
+        raise AssertionError(missing()) from None
 
 
 def check_info(line):
