@@ -180,6 +180,10 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         return RTC.RTC_OK
 
     def onExecute(self, ec_id):
+        """Read both inputs, run the logic, then write Th and JointGripVel back to back:
+        with flush connections each write is a round trip to the peer, and Python run
+        between two of them runs on caches the peer's and the ORB's threads have used
+        meanwhile (docs/benchmarks.md, *The C++ OpenRTM-aist peer*)."""
         now = time.monotonic()
         dt = now - self._last_time
         if dt <= 0.0:
@@ -198,9 +202,6 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
                     width = path.width
                     self._d_th.tm.sec = sample.tm.sec
                     self._d_th.tm.nsec = sample.tm.nsec
-            written = True
-            if width is not None:
-                written = self._write(self._th_out, "Th")
             port = self._jointvel_in
             reads = 0
             while reads < MAX_READS_PER_CYCLE and port.isNew():
@@ -208,6 +209,9 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
                 path.take_jointvel(port.read().data, now)
             path.step(now, dt, width)
             OpenRTM_aist.setTimestamp(self._d_jgv)
+            written = True
+            if width is not None:
+                written = self._write(self._th_out, "Th")
             written &= self._write(self._jgv_out, "JointGripVel")
             if path.status_due(now):
                 written &= self._write_status()

@@ -67,7 +67,7 @@ class Settings:
     peer_kind: str = "python"       # "python": bench/peer.py on rtmlite; "cxx": bench/cxx
     peer_tcp_only: bool = False     # the peer publishes loopback TCP only (no giop:unix:)
     netns: bool = False             # component and peer on two network namespaces (veth)
-    baseline_dir: str = ""          # runtime "baseline": the component and rtmlite of this checkout
+    baseline_dir: str = ""          # runtime "baseline": the component, rtmlite, rtc.conf of this checkout
 
 
 def _bare_run(settings, rate, duration, name):
@@ -270,9 +270,6 @@ class Session:
         peer_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-peer.conf"), naming,
                                    s.rate * PEER_RATE_FACTOR, component=False,
                                    endpoint=peer_endpoint)
-        comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"), naming,
-                                   s.rate, ec_priority=s.ec_priority,
-                                   endpoint=comp_host and comp_host.address)
         if s.peer:
             if s.peer_kind == "cxx":
                 argv = cxxpeer.argv(peer_conf, self.peer_out, s.jointnum)
@@ -283,6 +280,9 @@ class Session:
         # "baseline": the same runtime from another checkout (its directory first on the
         # path and as the working directory, which `python -m` puts before PYTHONPATH)
         code = s.baseline_dir if self.runtime == "baseline" else REPO
+        comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"), naming,
+                                   s.rate, ec_priority=s.ec_priority,
+                                   endpoint=comp_host and comp_host.address, checkout=code)
         component = os.path.join(code, COMPONENT_NAME)
         env = env_for("embedded" if self.runtime == "baseline" else self.runtime)
         env["PYTHONPATH"] = code

@@ -4,7 +4,7 @@
     python -m bench --full                 # 10-minute windows
     python -m bench --runtime embedded --duration 5 --cases bare,main
     python -m bench --peer cxx             # the C++ OpenRTM-aist peer (bench/cxx/build.sh first)
-    python -m bench --baseline DIR         # also the component and rtmlite of checkout DIR
+    python -m bench --baseline DIR         # also the component, rtmlite, rtc.conf of DIR
 """
 import argparse
 import datetime
@@ -72,8 +72,8 @@ def parse_args(argv):
                         "names no giop:unix: endpoint (OpenRTM's default): the component's "
                         "writes to it go over TCP")
     p.add_argument("--baseline", default=None, metavar="DIR",
-                   help="A/B: run the project runtime a second time with the component file "
-                        "and rtmlite of the checkout DIR (e.g. a git worktree of an earlier "
+                   help="A/B: run the project runtime a second time with the component file, "
+                        "rtmlite and rtc.conf of the checkout DIR (e.g. a git worktree of an earlier "
                         "commit), reported as runtime 'baseline' beside 'embedded'")
     p.add_argument("--baseline-first", action="store_true",
                    help="with --baseline: run the baseline before this checkout")

@@ -25,22 +25,23 @@ def env_for(runtime):
 
 
 def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0,
-                   endpoint=None):
-    """The project's rtc.conf with this run's naming service, rate and a flat naming
-    format (``<instance>.rtc``). For the component (run as a script, which creates its
+                   endpoint=None, checkout=REPO):
+    """The rtc.conf of ``checkout`` (this one, or a --baseline's) with this run's naming
+    service, rate and a flat naming format (``<instance>.rtc``). For the component (run
+    as a script, which creates its
     own instance) its config file by absolute path and no preload; for a peer only the
     process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
     (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key). ``endpoint``:
     the process's one TCP endpoint instead of the project's loopback and Unix-domain
     ones (a host of a netns lab)."""
-    keys = rtcconf.read(os.path.join(REPO, "rtc.conf"))
+    keys = rtcconf.read(os.path.join(checkout, "rtc.conf"))
     for key in list(keys):
         component_key = key.endswith(".config_file") or key == "configuration.active_config"
         if key.startswith(("manager.modules.", "manager.components.")) or (
                 component_key and not component):
             del keys[key]
         elif key.endswith(".config_file"):
-            keys[key] = os.path.join(REPO, keys[key])
+            keys[key] = os.path.join(checkout, keys[key])
     keys.update({
         "corba.nameservers": naming_address,
         "naming.formats": "%n.rtc",

@@ -284,7 +284,7 @@ def header(results):
     if s.get("netns"):
         extra += ", component and peer on two network namespaces (veth, TCP)"
     if s.get("baseline"):
-        extra += ", runtime 'baseline' = the component and rtmlite of %s" % s["baseline"]
+        extra += ", runtime 'baseline' = the component, rtmlite and rtc.conf of %s" % s["baseline"]
     settings = "Settings: %g Hz, %g s windows after %g s warm-up, subscription %s%s, cases %s%s." % (
         s["rate_hz"], s["duration_s"], s["warmup_s"], s.get("subscription", "flush"), extra,
         ",".join(s["cases"]), steps)
