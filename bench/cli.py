@@ -72,9 +72,10 @@ def parse_args(argv):
                         "names no giop:unix: endpoint (OpenRTM's default): the component's "
                         "writes to it go over TCP")
     p.add_argument("--baseline", default=None, metavar="DIR",
-                   help="A/B: run the project runtime a second time with the component file, "
-                        "rtmlite and rtc.conf of the checkout DIR (e.g. a git worktree of an earlier "
-                        "commit), reported as runtime 'baseline' beside 'embedded'")
+                   help="A/B: run the project runtime a second time with the component "
+                        "file, rtmlite and rtc.conf of the checkout DIR (e.g. a git worktree "
+                        "of an earlier commit), reported as runtime 'baseline' beside "
+                        "'embedded'")
     p.add_argument("--baseline-first", action="store_true",
                    help="with --baseline: run the baseline before this checkout")
     p.add_argument("--no-peer", action="store_true",

@@ -28,9 +28,8 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0,
                    endpoint=None, checkout=REPO):
     """The rtc.conf of ``checkout`` (this one, or a --baseline's) with this run's naming
     service, rate and a flat naming format (``<instance>.rtc``). For the component (run
-    as a script, which creates its
-    own instance) its config file by absolute path and no preload; for a peer only the
-    process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
+    as a script, which creates its own instance) its config file by absolute path and no
+    preload; for a peer only the process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
     (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key). ``endpoint``:
     the process's one TCP endpoint instead of the project's loopback and Unix-domain
     ones (a host of a netns lab)."""
