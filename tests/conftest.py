@@ -59,6 +59,23 @@ def naming_service():
 
 
 @pytest.fixture
+def start_system(naming_service, tmp_path):
+    """``start_system(group, **System options)``: a started rh_lab System of those members
+    on the session's naming service, in the test's directory; stopped after the test."""
+    from rh_lab import system as rhsystem
+    started = []
+
+    def start(group, **options):
+        system = rhsystem.System(workdir=str(tmp_path), naming=naming_service.address,
+                                 start_naming=False, group=group, **options)
+        started.append(system)
+        return system.start()
+    yield start
+    for system in reversed(started):
+        system.stop()
+
+
+@pytest.fixture
 def fresh_naming_service():
     """An omniNames of this test's own (for tests that restart or inspect it)."""
     import rtsupport

@@ -50,11 +50,8 @@ def wrapper_only(request, naming_service, tmp_path):
 
 
 @pytest.fixture
-def whole(naming_service, tmp_path):
-    system = rhsystem.System(workdir=str(tmp_path), naming=naming_service.address,
-                             start_naming=False, group=rhsystem.members()).start()
-    yield system
-    system.stop()
+def whole(start_system):
+    return start_system(rhsystem.members())
 
 
 @pytest.mark.parametrize("wrapper_only", ["%n.rtc", "%h.host_cxt/%n.rtc"], indirect=True)

@@ -15,11 +15,8 @@ from rh_lab import system as rhsystem
 
 
 @pytest.fixture
-def with_clients(naming_service, tmp_path):
-    system = rhsystem.System(workdir=str(tmp_path), naming=naming_service.address,
-                             start_naming=False, group=mci_clients.group()).start()
-    yield system
-    system.stop()
+def with_clients(start_system):
+    return start_system(mci_clients.group())
 
 
 def test_rtcon_needs_the_client_first_and_the_wrapper_answers_both_namings(orb, with_clients):
