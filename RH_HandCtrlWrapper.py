@@ -32,6 +32,7 @@ stays in force, on OpenRTM as on rtmlite; what is refused, and when a value appl
 from __future__ import annotations
 
 import logging
+import operator
 import sys
 import time
 
@@ -52,6 +53,9 @@ CATEGORY = "Manipulator"
 MAX_READS_PER_CYCLE = 64
 """Bound on samples taken from one InPort per cycle, so a flooding peer cannot stall the
 execution context; the rest wait for the next cycle."""
+
+_VALUE = operator.itemgetter(0)
+"""A bound variable's value: OpenRTM binds each parameter to a one-element list."""
 
 MAX_FAILING_WRITE_CYCLES = 100
 """Successive cycles (0.1 s at 1000 Hz) in which a port write may raise before the cycle
@@ -306,7 +310,7 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
         """Take the bound configuration (:meth:`rh_config_policy.ConfigPolicy.take`) and
         apply what changed to the data path and the logic; False only when the first
         activation has no valid layout."""
-        self._seen = [holder[0] for holder in self._holders]
+        self._seen = list(map(_VALUE, self._holders))
         try:
             settings = self._config.take(self._bound(), activation)
         except SettingsError as err:
@@ -319,11 +323,8 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
 
     def _update_live_configuration(self) -> None:
         """Each cycle: take configuration changes the runtime applied since the last one."""
-        seen = self._seen
-        for index, holder in enumerate(self._holders):
-            if holder[0] != seen[index]:
-                self._take_configuration(activation=False)
-                return
+        if list(map(_VALUE, self._holders)) != self._seen:     # C loops, no Python frame
+            self._take_configuration(activation=False)
 
 
 # --- OpenRTM entry points --------------------------------------------------------------

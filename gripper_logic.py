@@ -56,6 +56,9 @@ Threading: commands arrive on ORB threads while the component's execution thread
 ``step``.  One ``threading.Lock`` guards all state; every public method holds it only
 for a few comparisons, so a command takes effect at the next ``step`` and no caller
 ever sees a half-made transition.  Private methods expect the lock to be held.
+``changes`` is the one attribute read without it: a count that moves with every change
+of mode, condition or enabled, so that a per-cycle reader can skip the lock while it
+stands still.
 """
 
 from __future__ import annotations
@@ -388,6 +391,9 @@ class GripperLogic:
                                     # from its first step, as a width lags one cycle
         self._stall_ref = math.nan  # width the stall window measures progress from
         self._stall_since = 0.0     # elapsed time at which that window started
+        self.changes = 0
+        """Moves, under the lock, whenever mode, condition or enabled may have changed;
+        read without it (get_mode/get_cond, which take it, then say what changed)."""
 
     @property
     def config(self) -> GripperConfig:
@@ -424,6 +430,7 @@ class GripperLogic:
             self._width = self._estimate = math.nan
             self._since_width = 0.0
             self._held_width = 0.0
+            self.changes += 1
 
     def disable(self, reason: Reason = Reason.DEACTIVATED) -> None:
         """Stop commanding: a motion ends with ``reason``, step() returns 0 until enable()."""
@@ -570,12 +577,14 @@ class GripperLogic:
         self._mode = row.mode
         if (self._mode, self._holding) != was:
             self._velocity = 0.0
+        self.changes += 1
 
     def _take_width(self, width: float) -> None:
         self._width = self._estimate = width
         self._since_width = 0.0
         if self._condition is Condition.UNKNOWN:
             self._condition = _condition_from_width(width, self._config)
+            self.changes += 1
 
     def _motion_event(self, measured: bool) -> _Event | None:
         """The event ending the current motion this cycle, if any (in precedence order)."""

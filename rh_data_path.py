@@ -77,6 +77,7 @@ class DataPath:
         self._jointvel_fresh = False
         self._mode_seen: int | None = None
         self._cond_seen: int | None = None
+        self._changes_seen = -1
         self._next_status = now
         self.stop_output()
 
@@ -200,6 +201,10 @@ class DataPath:
         """Whether GripperStatus is to be written now (a change of mode or condition, or
         the periodic tick); if so ``status`` holds the new values."""
         logic = self.logic
+        changes = logic.changes         # no lock each cycle: mode and condition only when it moved
+        if changes == self._changes_seen and now < self._next_status:
+            return False
+        self._changes_seen = changes
         mode = logic.get_mode()
         cond = logic.get_cond()
         changed = mode != self._mode_seen or cond != self._cond_seen

@@ -138,3 +138,26 @@ def test_a_rejected_configuration_leaves_the_logic_unchanged(field, value):
     else:
         assert logic.config == candidate.validated()
         assert logic.config.validated() == logic.config
+
+
+@SETTINGS
+@given(cfg=configs(), data=st.data())
+def test_changes_moves_with_every_change_of_mode_condition_or_enabled(cfg, data):
+    """The data path reads ``changes`` without the lock and looks at mode and condition
+    only when it moved: a change it did not follow would be a status never sent."""
+    logic = GripperLogic(cfg)
+    widths = st.floats(0.0, 1.0).map(lambda f: f * cfg.max_width)
+    ops = st.one_of(COMMANDS, st.tuples(st.just("move_to"), widths),
+                    st.tuples(st.just("step"), st.one_of(st.none(), widths), st.integers(1, 400)))
+    for op in data.draw(st.lists(ops, min_size=4, max_size=40)):
+        before = (logic.changes, logic.get_mode(), logic.get_cond(), logic.enabled)
+        if isinstance(op, str):
+            getattr(logic, op)()
+        elif op[0] == "move_to":
+            logic.move_to(op[1])
+        else:
+            for _ in range(op[2]):
+                logic.step(op[1], cfg.max_width / cfg.grip_vel / 100)
+        after = (logic.changes, logic.get_mode(), logic.get_cond(), logic.enabled)
+        if after[1:] != before[1:]:
+            assert after[0] != before[0], (op, before, after)
