@@ -27,6 +27,7 @@ from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 from rh_lab import netns
 from rh_lab.processes import NamingService, Process, omninames_binary, port_open, wait_until
+from rtmlite import dataports
 
 COMPONENT_NAME = "RH_HandCtrlWrapper.py"
 COMPONENT_CLASS = "RH_HandCtrlWrapper"
@@ -121,6 +122,8 @@ def floor(settings, calls=2):
     result["tcp"] = _floor(settings, calls, unix=False)
     if settings.peer_kind == "cxx":
         result["one_process_cxx"] = _floor_one_process(settings, calls)
+        result["one_process_cxx_deadline"] = _floor_one_process(
+            settings, calls, call_timeout_ms=round(dataports.SYNC_CALL_TIMEOUT * 1000))
         made = _floor(settings, calls, unix=True, server="cxx")
         served = _floor(settings, calls, unix=True, client="cxx")
         client_us, server_us = made["client_cpu_us_per_call"], served["server_cpu_us_per_call"]
@@ -132,11 +135,12 @@ def floor(settings, calls=2):
     return result
 
 
-def _floor_one_process(settings, calls):
+def _floor_one_process(settings, calls, call_timeout_ms=0):
     """``bench.floor both`` between two C++ processes of bench/cxx/floor.cpp: one Python
     process serving `calls` puts per cycle from a C++ caller at the peer's rate and making
     `calls` per cycle to a C++ servant -- the component's four ports and nothing else,
-    in one process as the component has them."""
+    in one process as the component has them; the puts made with a deadline of
+    call_timeout_ms (0: none), as the component's flush puts have one."""
     work = settings.workdir
     sink_ior, own_ior = (os.path.join(work, "floor1-%s.ior" % n) for n in ("sink", "own"))
     for stale in (sink_ior, own_ior):   # of an earlier call in the same directory
@@ -153,7 +157,8 @@ def _floor_one_process(settings, calls):
         start(_floor_argv("cxx", "serve", sink_ior) + ["--unix"], "floor1-sink")
         own = start([sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
                      "--peer-ior-file", sink_ior, "--unix", "--rate", str(settings.rate),
-                     "--duration", str(duration), "--calls", str(calls)], "floor1-python")
+                     "--duration", str(duration), "--calls", str(calls),
+                     "--call-timeout", str(call_timeout_ms)], "floor1-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
         start(_floor_argv("cxx", "call", own_ior) + [
@@ -172,7 +177,7 @@ def _floor_one_process(settings, calls):
     # the process's CPU over its loop (process_time: the ORB thread's serving included)
     wall = cycles / settings.rate
     return {"transport": "unix", "peer": "cxx", "calls_per_cycle": calls,
-            "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
+            "call_timeout_ms": call_timeout_ms, "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
             "loop_thread_cpu_pct": loop_used / wall * 100.0,
             "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
 

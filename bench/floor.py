@@ -20,13 +20,17 @@ CPU is what these ports cost a Python component in one process (GIL hand-overs
 between the loop and the ORB thread included) before any runtime work.
 
 ``--unix``: the server also publishes omniORB's Unix-domain endpoint (as the project's
-rtc.conf does), which the client then uses.
+rtc.conf does), which the client then uses. ``--call-timeout MS`` (``both``): the puts
+made carry that deadline, as every OpenRTM component's do (OpenRTM's default
+``-ORBclientCallTimeOutPeriod``, rtmlite's flush put bound); omniORB then waits for the
+socket with ``poll()`` before each send and each receive of them.
 """
 import argparse
 import os
 import sys
 import time
 
+import omniORB
 from omniORB import CORBA
 from rtctree.rtc import OpenRTM, OpenRTM__POA
 
@@ -86,15 +90,17 @@ def call(ior_file, rate, duration, calls):
     orb.destroy()
 
 
-def both(ior_file, peer_ior_file, rate, duration, calls, unix=False):
+def both(ior_file, peer_ior_file, rate, duration, calls, unix=False, call_timeout_ms=0):
     """Serve (as serve()) and, once peer_ior_file exists, put to that sink at rate x calls
-    for duration; print the CPU seconds of the process and of the loop's thread over the
-    loop, and the puts made."""
+    (each with a deadline of call_timeout_ms, 0: none) for duration; print the CPU seconds
+    of the process and of the loop's thread over the loop, and the puts made."""
     orb = _serving(ior_file, unix)
     while not os.path.exists(peer_ior_file):
         time.sleep(0.01)
     with open(peer_ior_file, encoding="ascii") as f:
         sink = orb.string_to_object(f.read())._narrow(OpenRTM.InPortCdr)
+    if call_timeout_ms:
+        omniORB.setClientCallTimeout(sink, call_timeout_ms)
     sink.put(PAYLOAD)
     count = max(1, round(duration * rate))
     thread0 = time.thread_time()
@@ -121,9 +127,12 @@ def main(argv=None):
     b.add_argument("--rate", type=float, default=1000.0)
     b.add_argument("--duration", type=float, default=10.0)
     b.add_argument("--calls", type=int, default=2)
+    b.add_argument("--call-timeout", type=int, default=0, metavar="MS",
+                   help="deadline of each put made, in ms (0: none)")
     args = parser.parse_args(argv)
     if args.command == "both":
-        both(args.ior_file, args.peer_ior_file, args.rate, args.duration, args.calls, args.unix)
+        both(args.ior_file, args.peer_ior_file, args.rate, args.duration, args.calls, args.unix,
+             args.call_timeout)
     elif args.command == "serve":
         serve(args.ior_file, args.unix)
     else:

@@ -208,14 +208,17 @@ def details(results):
                                    _fmt(f["client_cpu_us_per_call"]),
                                    _fmt(f["server_cpu_us_per_call"]),
                                    _fmt(f["four_ports_cpu_pct"])))
-    one = fl.get("one_process_cxx", {})
-    if "cpu_pct" in one:
-        lines.append("omniORBpy floor in one process (C++ peer's pattern: %d puts made and %d "
-                     "served per cycle, unix): %s %% of a core (the loop's thread %s, the "
-                     "ORB's %s), %s us per cycle" % (
-                         one["calls_per_cycle"], one["calls_per_cycle"], _fmt(one["cpu_pct"]),
-                         _fmt(one.get("loop_thread_cpu_pct")),
-                         _fmt(one.get("other_threads_cpu_pct")), _fmt(one["cpu_us_per_cycle"])))
+    for one in (fl.get("one_process_cxx", {}), fl.get("one_process_cxx_deadline", {})):
+        if "cpu_pct" in one:
+            timeout = one.get("call_timeout_ms", 0)
+            lines.append("omniORBpy floor in one process (C++ peer's pattern: %d puts made "
+                         "and %d served per cycle, unix, the puts made %s): %s %% of a core "
+                         "(the loop's thread %s, the ORB's %s), %s us per cycle" % (
+                             one["calls_per_cycle"], one["calls_per_cycle"],
+                             "with a %d ms deadline" % timeout if timeout else "with no deadline",
+                             _fmt(one["cpu_pct"]), _fmt(one.get("loop_thread_cpu_pct")),
+                             _fmt(one.get("other_threads_cpu_pct")),
+                             _fmt(one["cpu_us_per_cycle"])))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

@@ -151,8 +151,13 @@ def test_every_case_with_the_cxx_peer(tmp_path, capsys):
     check_runtime(results["runtimes"]["embedded"])
     floor = results["orb_floor"]["cxx"]
     assert floor["client_cpu_us_per_call"] > 0 and floor["server_cpu_us_per_call"] > 0
+    bare, deadline = (results["orb_floor"][k] for k in ("one_process_cxx",
+                                                         "one_process_cxx_deadline"))
+    assert (bare["call_timeout_ms"], deadline["call_timeout_ms"]) == (0, 100)
+    assert bare["cpu_pct"] > 0 and deadline["cpu_pct"] > 0
     printed = capsys.readouterr().out
     assert "Peer: C++, OpenRTM-aist 2." in printed and "against C++" in printed
+    assert "the puts made with a 100 ms deadline" in printed
 
 
 def test_cxx_peer_recordings_file_round_trip(tmp_path):
