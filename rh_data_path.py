@@ -89,8 +89,8 @@ class DataPath:
         width); nothing of a dropped sample is used.
         """
         n = self.jointnum
-        if not self._valid("ThPos", values, n + 1, now):
-            return False
+        if len(values) != n + 1 or not self._within_bounds("ThPos", values):
+            return self._drop("ThPos", values, n + 1, now)
         self.th[:] = values[:n]     # one slice store: joint_angles never sees half a sample
         self.width = values[n] / self._per_metre
         return True
@@ -104,15 +104,14 @@ class DataPath:
 
     def take_jointvel(self, values: Sequence[float], now: float) -> bool:
         """A JointVel sample; it stays in use until ``jointvel_timeout`` after ``now``."""
-        if not self._valid("JointVel", values, self.jointnum, now):
-            return False
+        if len(values) != self.jointnum or not self._within_bounds("JointVel", values):
+            return self._drop("JointVel", values, self.jointnum, now)
         self._jointvel[:] = values
         self._jointvel_time = now
         return True
 
-    def _valid(self, port: str, values: Sequence[float], length: int, now: float) -> bool:
-        if len(values) == length and self._within_bounds(port, values):
-            return True
+    def _drop(self, port: str, values: Sequence[float], length: int, now: float) -> bool:
+        """Count a sample that failed the checks and warn (rate-limited) saying why; False."""
         if len(values) != length:
             problem = "%d values, expected %d (%s)" % (len(values), length, self._expected[port])
         else:

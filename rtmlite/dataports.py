@@ -312,6 +312,7 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
         self._unmarshal = cdr.unmarshaller(port._tc)
         self.little = self._little = little
         self._buffer = collections.deque(maxlen=length)
+        self.readable = self._buffer.__len__   # unread samples; C, no frame per isNew()
         self._overwrite = overwrite
         self._full_lock = threading.Lock()
         self.ref = orb.activate(self)
@@ -355,9 +356,6 @@ class _PushInConnector(OpenRTM__POA.InPortCdr):
     def _event(self, kind, value, data):
         if self._events.data[kind]:
             self._events.notify_data(kind, self.info, self._little, value, data)
-
-    def readable(self):
-        return len(self._buffer)
 
     def take(self):
         buffer = self._buffer   # one reader: non-empty here stays non-empty until popleft
