@@ -177,7 +177,8 @@ def _floor_one_process(settings, calls, call_timeout_ms=0):
     # the process's CPU over its loop (process_time: the ORB thread's serving included)
     wall = cycles / settings.rate
     return {"transport": "unix", "peer": "cxx", "calls_per_cycle": calls,
-            "call_timeout_ms": call_timeout_ms, "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
+            "call_timeout_ms": call_timeout_ms,
+            "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
             "loop_thread_cpu_pct": loop_used / wall * 100.0,
             "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
 
