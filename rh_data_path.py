@@ -200,14 +200,15 @@ class DataPath:
         """Whether GripperStatus is to be written now (a change of mode or condition, or
         the periodic tick); if so ``status`` holds the new values."""
         logic = self.logic
+        periodic = now >= self._next_status
         changes = logic.changes         # no lock each cycle: mode and condition only when it moved
-        if changes == self._changes_seen and now < self._next_status:
+        if changes == self._changes_seen and not periodic:
             return False
         self._changes_seen = changes
         mode = logic.get_mode()
         cond = logic.get_cond()
         changed = mode != self._mode_seen or cond != self._cond_seen
-        if not changed and now < self._next_status:
+        if not changed and not periodic:
             return False
         self._mode_seen, self._cond_seen = mode, cond
         self._next_status = now + self.settings.status_period
