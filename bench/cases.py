@@ -120,6 +120,7 @@ def floor(settings, calls=2):
     a C++ client putting to a Python servant), the C++ peer's call pattern."""
     result = _floor(settings, calls, unix=True)
     result["tcp"] = _floor(settings, calls, unix=False)
+    result["against_peer"] = _floor_against_peer(settings)
     if settings.peer_kind == "cxx":
         result["one_process_cxx"] = _floor_one_process(settings, calls)
         result["one_process_cxx_deadline"] = _floor_one_process(
@@ -169,18 +170,92 @@ def _floor_one_process(settings, calls, call_timeout_ms=0):
     finally:
         for proc in reversed(started):
             proc.stop()
+    result = _floor_both_result(output, calls, settings.rate)
+    result.update(peer="cxx", call_timeout_ms=call_timeout_ms)
+    return result
+
+
+def _floor_both_result(output, calls_per_cycle, rate):
+    """The figures of one ``bench.floor both`` run from what it printed."""
     try:
-        used, loop_used, count = output.split()[-3:]
-        used, loop_used, cycles = float(used), float(loop_used), int(count) / calls
+        used, loop_used, count, served = output.split()[-4:]
+        used, loop_used, cycles = float(used), float(loop_used), int(count) / calls_per_cycle
     except ValueError:
         raise CaseError("bench.floor both failed:\n" + output[-2000:]) from None
     # the process's CPU over its loop (process_time: the ORB thread's serving included)
-    wall = cycles / settings.rate
-    return {"transport": "unix", "peer": "cxx", "calls_per_cycle": calls,
-            "call_timeout_ms": call_timeout_ms,
+    wall = cycles / rate
+    return {"transport": "unix", "calls_per_cycle": calls_per_cycle,
+            "served_per_cycle": int(served) / cycles,
             "cpu_pct": used / wall * 100.0, "cpu_us_per_cycle": used / cycles * 1e6,
             "loop_thread_cpu_pct": loop_used / wall * 100.0,
             "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
+
+
+def _floor_against_peer(settings):
+    """``bench.floor both`` connected to the peer itself (settings.peer_kind): the Python
+    process serves the peer's ThPos and JointVel puts and puts once a cycle to each of its
+    Th and JointGripVel InPorts, with the flush puts' deadline -- the component's four
+    ports against the component's own peer (its reply times, its put timing), with no
+    runtime or component between. The peer's CPU over the same loop comes with it, as
+    the main window's does."""
+    work = settings.workdir
+    own_ior = os.path.join(work, "floorpeer-own.ior")
+    sink_iors = {name: os.path.join(work, "floorpeer-%s.ior" % name)
+                 for name in ("Th", "JointGripVel")}
+    for stale in [own_ior, *sink_iors.values()]:
+        if os.path.exists(stale):
+            os.remove(stale)
+    duration = min(settings.duration, 20.0)
+    naming = NamingService().start()
+    started, link = [], None
+
+    def start(argv, name):
+        started.append(Process(argv, env=env_for("embedded"), cwd=REPO, name=name))
+        return started[-1]
+    try:
+        conf = write_rtc_conf(os.path.join(work, "floorpeer-peer.conf"), naming.address,
+                              settings.rate * PEER_RATE_FACTOR, component=False)
+        peer = start(_peer_argv(settings, conf, _peer_out(settings, "floorpeer")),
+                     "floorpeer-peer")
+        own = start([sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
+                     *[arg for path in sink_iors.values() for arg in ("--peer-ior-file", path)],
+                     "--unix", "--rate", str(settings.rate), "--duration", str(duration),
+                     "--calls", "1",
+                     "--call-timeout", str(round(dataports.SYNC_CALL_TIMEOUT * 1000))],
+                    "floorpeer-python")
+        wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
+                   what="bench.floor both's IOR")
+        with open(own_ior, encoding="ascii") as f:
+            published = {"dataport.corba_cdr.inport_ior": f.read()}
+        link = Link(naming.address)
+        rtc = link.resolve(PEER)
+        for name in ("ThPos", "JointVel"):
+            link.attach(rtc, name, published)
+        link.activate(rtc)
+        peer_cpu0, wall0 = procs.proc_cpu_s(peer.pid), time.monotonic()
+        for name, path in sink_iors.items():
+            ior = link.attach(rtc, name).get("dataport.corba_cdr.inport_ior")
+            if not ior:
+                raise CaseError("the peer's %s published no InPort IOR" % name)
+            with open(path + ".tmp", "w", encoding="ascii") as f:
+                f.write(ior)
+            os.replace(path + ".tmp", path)
+        own.popen.wait(duration * 3 + 30)
+        peer_cpu = (procs.proc_cpu_s(peer.pid) - peer_cpu0) / (time.monotonic() - wall0)
+        output = own.output()
+    except LinkError as err:
+        raise CaseError("floor against the peer: %s" % err) from err
+    finally:
+        if link is not None:
+            link.close()
+        for proc in reversed(started):
+            proc.stop()
+        naming.stop()
+    result = _floor_both_result(output, calls_per_cycle=2, rate=settings.rate)
+    result.update(peer=settings.peer_kind,
+                  call_timeout_ms=round(dataports.SYNC_CALL_TIMEOUT * 1000),
+                  peer_cpu_pct=peer_cpu * 100.0)
+    return result
 
 
 def _floor_argv(side, command, ior):
@@ -228,6 +303,20 @@ def _floor(settings, calls, unix, server="python", client="python"):
             "four_ports_cpu_pct": 2 * (client_us + server_us) * settings.rate / 1e4}
 
 
+def _peer_out(settings, tag):
+    """Where the peer of the run tagged `tag` writes its recordings."""
+    return os.path.join(settings.workdir, "%s-peer.%s" % (
+        tag, "bin" if settings.peer_kind == "cxx" else "npz"))
+
+
+def _peer_argv(settings, conf, out):
+    """The command line of the peer process (settings.peer_kind), recordings to out."""
+    if settings.peer_kind == "cxx":
+        return cxxpeer.argv(conf, out, settings.jointnum)
+    return [settings.peer_python, "-m", "bench.peer", "-f", conf, "--out", out,
+            "--jointnum", str(settings.jointnum)]
+
+
 class Session:
     """omniNames, the peer and a component process, connected on all four ports and
     active; ``stop()`` ends them (the peer writes its recordings) and returns those."""
@@ -237,8 +326,7 @@ class Session:
         self.host_out, self.host_capacity = host_out, host_capacity
         self.procs = []
         self.naming = self.link = self.lab = self.peer = None
-        self.peer_out = os.path.join(settings.workdir, "%s-peer.%s" % (
-            tag, "bin" if settings.peer_kind == "cxx" else "npz"))
+        self.peer_out = _peer_out(settings, tag)
 
     def _start(self, argv, env, name, host=None, cwd=REPO):
         if host is not None:
@@ -277,12 +365,8 @@ class Session:
                                    s.rate * PEER_RATE_FACTOR, component=False,
                                    endpoint=peer_endpoint)
         if s.peer:
-            if s.peer_kind == "cxx":
-                argv = cxxpeer.argv(peer_conf, self.peer_out, s.jointnum)
-            else:
-                argv = [s.peer_python, "-m", "bench.peer", "-f", peer_conf, "--out",
-                        self.peer_out, "--jointnum", str(s.jointnum)]
-            self.peer = self._start(argv, env_for("embedded"), "peer", peer_host)
+            self.peer = self._start(_peer_argv(s, peer_conf, self.peer_out), env_for("embedded"),
+                                    "peer", peer_host)
         # "baseline": the same runtime from another checkout (its directory first on the
         # path and as the working directory, which `python -m` puts before PYTHONPATH)
         code = s.baseline_dir if self.runtime == "baseline" else REPO
@@ -427,7 +511,9 @@ def main(settings, runtime, python):
         resources["cpu_us_per_cycle"] = resources["cpu_pct"] / 100.0 / rate * 1e6
     result["resources"] = resources
     if peer is not None:
-        result["peer_cpu_pct"] = peer.result().get("cpu_pct")
+        result["peer_cpu_pct"] = peer_cpu = peer.result().get("cpu_pct")
+        if peer_cpu and "cpu_pct" in resources:   # steadier than either across host states
+            resources["cpu_per_peer_cpu"] = resources["cpu_pct"] / peer_cpu
     result["loadavg_after"] = list(os.getloadavg())
     if profiled is not None:
         result["profile"] = profiled

@@ -11,13 +11,16 @@ cycle (two calls made, two served).
 
     python -m bench.floor serve --ior-file FILE [--unix]
     python -m bench.floor call --ior-file FILE --rate 1000 --duration 10 --calls 2
-    python -m bench.floor both --ior-file FILE --peer-ior-file PEER [--unix] --rate 1000 ...
+    python -m bench.floor both --ior-file FILE --peer-ior-file PEER [--peer-ior-file PEER2]
+                               [--unix] --rate 1000 ...
 
 ``both`` is the component's pattern in one process: it serves puts (its sink's IOR in
-FILE) and, once PEER exists, makes ``--calls`` puts per cycle to the sink named there
-for ``--duration``; with a peer that also makes two puts per cycle to it, the process's
-CPU is what these ports cost a Python component in one process (GIL hand-overs
-between the loop and the ORB thread included) before any runtime work.
+FILE) and, once every PEER file exists, makes ``--calls`` puts per cycle to each sink
+named there for ``--duration``; with a peer that also puts to it each cycle, the
+process's CPU is what these ports cost a Python component in one process (GIL
+hand-overs between the loop and the ORB thread included) before any runtime work. The
+sinks may be the InPorts of a live OpenRTM component (the IORs its connector profiles
+publish), and FILE's sink the target of that component's OutPorts.
 
 ``--unix``: the server also publishes omniORB's Unix-domain endpoint (as the project's
 rtc.conf does), which the client then uses. ``--call-timeout MS`` (``both``): the puts
@@ -31,44 +34,57 @@ import sys
 import time
 
 import omniORB
-from omniORB import CORBA
-from rtctree.rtc import OpenRTM, OpenRTM__POA
+from omniORB import CORBA, tcInternal
+from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 
 ORB_ARGS = ["-ORBendPoint", "giop:tcp:127.0.0.1:"]
-PAYLOAD = bytes(80)   # a TimedDoubleSeq of 7 doubles is 8 + 4 + 56 = 68 bytes, padded
+PAYLOAD_VALUES = 7     # JointGripVel's size: six joint velocities and the gripper's
+
+
+def _payload():
+    """A little-endian TimedDoubleSeq of PAYLOAD_VALUES zeros, as a peer decodes it
+    (marshalled once: what is measured is the call). Needs the ORB initialised."""
+    value = RTC.TimedDoubleSeq(RTC.Time(0, 0), [0.0] * PAYLOAD_VALUES)
+    return omniORB.cdrMarshal(tcInternal.typeCodeFromClassOrRepoId(RTC.TimedDoubleSeq),
+                              value, True)
 
 
 class _Sink(OpenRTM__POA.InPortCdr):
+    served = 0      # puts answered (read once at the end: no lock)
+
     def put(self, data):
+        self.served += 1
         return OpenRTM.PORT_OK
 
 
 def _serving(ior_file, unix):
-    """An ORB serving one _Sink, its IOR written to ior_file; the ORB."""
+    """An ORB serving one _Sink, its IOR written to ior_file; (the ORB, the sink)."""
     orb = CORBA.ORB_init(["floor"] + ORB_ARGS + ["-ORBendPoint", "giop:unix:"] * unix,
                          CORBA.ORB_ID)
     poa = orb.resolve_initial_references("RootPOA")
     poa._get_the_POAManager().activate()
-    ref = poa.servant_to_reference(_Sink())
+    sink = _Sink()
+    ref = poa.servant_to_reference(sink)
     with open(ior_file + ".tmp", "w", encoding="ascii") as f:
         f.write(orb.object_to_string(ref))
     os.replace(ior_file + ".tmp", ior_file)
-    return orb
+    return orb, sink
 
 
 def serve(ior_file, unix=False):
-    _serving(ior_file, unix).run()
+    _serving(ior_file, unix)[0].run()
 
 
-def _loop(sink, rate, count, calls):
-    """count cycles on absolute deadlines making `calls` puts each; CPU seconds used."""
+def _loop(puts, payload, rate, count):
+    """count cycles on absolute deadlines, each calling every put of puts with payload;
+    CPU seconds used."""
     period = round(1e9 / rate)
     clock, sleep = time.monotonic_ns, time.sleep
     cpu0 = time.process_time()
     deadline = clock()
     for _ in range(count):
-        for _ in range(calls):
-            sink.put(PAYLOAD)
+        for put in puts:
+            put(payload)
         deadline += period
         delay = deadline - clock()
         if delay > 0:
@@ -82,30 +98,38 @@ def call(ior_file, rate, duration, calls):
     orb = CORBA.ORB_init(["floor"] + ORB_ARGS, CORBA.ORB_ID)
     with open(ior_file, encoding="ascii") as f:
         sink = orb.string_to_object(f.read())._narrow(OpenRTM.InPortCdr)
-    sink.put(PAYLOAD)  # connect before measuring
+    payload = _payload()
+    sink.put(payload)  # connect before measuring
     count = max(1, round(duration * rate / 2))
-    alone = _loop(sink, rate, count, 0)
-    with_calls = _loop(sink, rate, count, calls)
+    alone = _loop((), payload, rate, count)
+    with_calls = _loop((sink.put,) * calls, payload, rate, count)
     print("%f %f %d" % (alone, with_calls, count * calls), flush=True)
     orb.destroy()
 
 
-def both(ior_file, peer_ior_file, rate, duration, calls, unix=False, call_timeout_ms=0):
-    """Serve (as serve()) and, once peer_ior_file exists, put to that sink at rate x calls
-    (each with a deadline of call_timeout_ms, 0: none) for duration; print the CPU seconds
-    of the process and of the loop's thread over the loop, and the puts made."""
-    orb = _serving(ior_file, unix)
-    while not os.path.exists(peer_ior_file):
+def both(ior_file, peer_ior_files, rate, duration, calls, unix=False, call_timeout_ms=0):
+    """Serve (as serve()) and, once every file of peer_ior_files exists, put to each of
+    those sinks `calls` times per cycle (each put with a deadline of call_timeout_ms, 0:
+    none) for duration; print the CPU seconds of the process and of the loop's thread
+    over the loop, the puts made, and the puts served over the loop."""
+    orb, own_sink = _serving(ior_file, unix)
+    while not all(os.path.exists(path) for path in peer_ior_files):
         time.sleep(0.01)
-    with open(peer_ior_file, encoding="ascii") as f:
-        sink = orb.string_to_object(f.read())._narrow(OpenRTM.InPortCdr)
-    if call_timeout_ms:
-        omniORB.setClientCallTimeout(sink, call_timeout_ms)
-    sink.put(PAYLOAD)
+    payload = _payload()
+    sinks = []
+    for path in peer_ior_files:
+        with open(path, encoding="ascii") as f:
+            sink = orb.string_to_object(f.read())._narrow(OpenRTM.InPortCdr)
+        if call_timeout_ms:
+            omniORB.setClientCallTimeout(sink, call_timeout_ms)
+        sink.put(payload)   # connect before measuring
+        sinks.append(sink)
+    puts = tuple(sink.put for sink in sinks for _ in range(calls))
     count = max(1, round(duration * rate))
-    thread0 = time.thread_time()
-    used = _loop(sink, rate, count, calls)
-    print("%f %f %d" % (used, time.thread_time() - thread0, count * calls), flush=True)
+    thread0, served0 = time.thread_time(), own_sink.served
+    used = _loop(puts, payload, rate, count)
+    print("%f %f %d %d" % (used, time.thread_time() - thread0, count * len(puts),
+                           own_sink.served - served0), flush=True)
     orb.destroy()
 
 
@@ -122,7 +146,8 @@ def main(argv=None):
     c.add_argument("--calls", type=int, default=2)
     b = sub.add_parser("both")
     b.add_argument("--ior-file", required=True)
-    b.add_argument("--peer-ior-file", required=True)
+    b.add_argument("--peer-ior-file", required=True, action="append",
+                   help="a sink to put to (repeatable: one more sink per file)")
     b.add_argument("--unix", action="store_true", help="publish giop:unix: as well")
     b.add_argument("--rate", type=float, default=1000.0)
     b.add_argument("--duration", type=float, default=10.0)

@@ -39,6 +39,7 @@ FIGURES = (
     ("latency.component_stamp_to_peer.p50", "JointGripVel write->arrival p50", "ms", "low"),
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
     ("resources.cpu_us_per_cycle", "CPU per delivered cycle", "us", "low"),
+    ("resources.cpu_per_peer_cpu", "CPU / the peer process's CPU (same window)", "x", "low"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
     ("resources.rss_growth_kib", "RSS growth over the window (abs)", "KiB", "noise"),
     ("resources.rss_growth_kib_per_h", "RSS growth rate (2nd half, fit)", "KiB/h", "info"),
@@ -140,6 +141,13 @@ def targets(results, ours="embedded", theirs="openrtm"):
     return out
 
 
+def _floor_cpu(one):
+    """A one-process floor's CPU, by thread and per cycle."""
+    return "%s %% of a core (the loop's thread %s, the ORB's %s), %s us per cycle" % (
+        _fmt(one["cpu_pct"]), _fmt(one.get("loop_thread_cpu_pct")),
+        _fmt(one.get("other_threads_cpu_pct")), _fmt(one["cpu_us_per_cycle"]))
+
+
 def _fmt(value):
     if isinstance(value, str):
         return value
@@ -212,13 +220,18 @@ def details(results):
         if "cpu_pct" in one:
             timeout = one.get("call_timeout_ms", 0)
             lines.append("omniORBpy floor in one process (C++ peer's pattern: %d puts made "
-                         "and %d served per cycle, unix, the puts made %s): %s %% of a core "
-                         "(the loop's thread %s, the ORB's %s), %s us per cycle" % (
+                         "and %d served per cycle, unix, the puts made %s): %s" % (
                              one["calls_per_cycle"], one["calls_per_cycle"],
                              "with a %d ms deadline" % timeout if timeout else "with no deadline",
-                             _fmt(one["cpu_pct"]), _fmt(one.get("loop_thread_cpu_pct")),
-                             _fmt(one.get("other_threads_cpu_pct")),
-                             _fmt(one["cpu_us_per_cycle"])))
+                             _floor_cpu(one)))
+    against = fl.get("against_peer", {})
+    if against.get("peer_cpu_pct"):
+        lines.append("omniORBpy floor in one process against the peer itself (its four "
+                     "ports, the puts made with a %d ms deadline): %s; the peer process %s %% "
+                     "(floor / peer: %s)" % (
+                         against["call_timeout_ms"], _floor_cpu(against),
+                         _fmt(against["peer_cpu_pct"]),
+                         _fmt(against["cpu_pct"] / against["peer_cpu_pct"])))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

@@ -49,15 +49,30 @@ class Link:
     def connect(self, out_rtc, out_name, in_rtc, in_name, subscription="flush"):
         """Connect out_rtc.out_name -> in_rtc.in_name with corba_cdr push, as rtcon does."""
         out_port, in_port = self.port(out_rtc, out_name), self.port(in_rtc, in_name)
+        self._connect(out_name + in_name, [out_port, in_port], subscription, {})
+
+    def attach(self, rtc, name, published=None, subscription="flush"):
+        """Connect rtc's port `name` alone (the connector profile names only that port),
+        corba_cdr push, with the `published` entries as the other end's (e.g. an
+        InPortCdr's ``dataport.corba_cdr.inport_ior``): how a bare CORBA process stands
+        in for the other port. The properties of the profile the port returns (what it
+        published itself, such as its InPort's IOR), as {key: string}."""
+        profile = self._connect(name + "-attached", [self.port(rtc, name)], subscription,
+                                published or {})
+        return {nv.name: corba_any.from_any(nv.value) for nv in profile.properties}
+
+    @staticmethod
+    def _connect(connector_name, ports, subscription, published):
         props = [SDOPackage.NameValue(key, corba_any.to_any(value)) for key, value in (
             ("dataport.dataflow_type", "push"),
             ("dataport.interface_type", "corba_cdr"),
             ("dataport.subscription_type", subscription),
-            ("dataport.data_type", DATA_TYPE))]
-        profile = RTC.ConnectorProfile(out_name + in_name, "", [out_port, in_port], props)
-        code, _ = out_port.connect(profile)
+            ("dataport.data_type", DATA_TYPE), *published.items())]
+        profile = RTC.ConnectorProfile(connector_name, "", ports, props)
+        code, profile = ports[0].connect(profile)
         if code != RTC.RTC_OK:
-            raise LinkError("connect %s -> %s: %s" % (out_name, in_name, code))
+            raise LinkError("connect %s: %s" % (connector_name, code))
+        return profile
 
     @staticmethod
     def ec(rtc):

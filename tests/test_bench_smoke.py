@@ -62,12 +62,26 @@ def test_every_case_on_the_project_runtime(tmp_path, capsys):
     bare = results["bare_loop"]["timing"]
     assert bare["ticks"] > 0 and math.isfinite(bare["mean_period_error_pct"])
     assert "timing" in results["bare_loop_end"]
-    check_runtime(results["runtimes"]["embedded"])
+    r = results["runtimes"]["embedded"]
+    check_runtime(r)
+    assert r["resources"]["cpu_per_peer_cpu"] == pytest.approx(
+        r["resources"]["cpu_pct"] / r["peer_cpu_pct"])
+    check_floor_against_peer(results["orb_floor"]["against_peer"], "python")
     names = {t["target"] for t in results["targets"]}
     assert any("CPU < 15 %" in n for n in names) and len(names) == len(results["targets"])
     assert set(results["comparison"]) == {path for path, *_ in report.FIGURES}
     printed = capsys.readouterr().out
     assert "period p99" in printed and "targets (embedded)" in printed
+    assert "floor in one process against the peer itself" in printed
+
+
+def check_floor_against_peer(floor, peer_kind):
+    """The floor connected to the peer's own ports: puts made to its two InPorts and the
+    puts its two OutPorts made answered, each about once a cycle."""
+    assert (floor["peer"], floor["calls_per_cycle"], floor["call_timeout_ms"]) == (
+        peer_kind, 2, 100)
+    assert floor["cpu_pct"] > 0 and floor["peer_cpu_pct"] > 0
+    assert 0.5 < floor["served_per_cycle"] < 2.5
 
 
 @pytest.mark.openrtm
@@ -155,6 +169,7 @@ def test_every_case_with_the_cxx_peer(tmp_path, capsys):
                                                          "one_process_cxx_deadline"))
     assert (bare["call_timeout_ms"], deadline["call_timeout_ms"]) == (0, 100)
     assert bare["cpu_pct"] > 0 and deadline["cpu_pct"] > 0
+    check_floor_against_peer(results["orb_floor"]["against_peer"], "cxx")
     printed = capsys.readouterr().out
     assert "Peer: C++, OpenRTM-aist 2." in printed and "against C++" in printed
     assert "the puts made with a 100 ms deadline" in printed
