@@ -233,6 +233,7 @@ def _floor_against_peer(settings):
             link.attach(rtc, name, published)
         link.activate(rtc)
         peer_cpu0, wall0 = procs.proc_cpu_s(peer.pid), time.monotonic()
+        host0 = procs.host_cpu_ticks()
         for name, path in sink_iors.items():
             ior = link.attach(rtc, name).get("dataport.corba_cdr.inport_ior")
             if not ior:
@@ -242,6 +243,7 @@ def _floor_against_peer(settings):
             os.replace(path + ".tmp", path)
         own.popen.wait(duration * 3 + 30)
         peer_cpu = (procs.proc_cpu_s(peer.pid) - peer_cpu0) / (time.monotonic() - wall0)
+        steal = procs.steal_pct(host0, procs.host_cpu_ticks())
         output = own.output()
     except LinkError as err:
         raise CaseError("floor against the peer: %s" % err) from err
@@ -254,7 +256,7 @@ def _floor_against_peer(settings):
     result = _floor_both_result(output, calls_per_cycle=2, rate=settings.rate)
     result.update(peer=settings.peer_kind,
                   call_timeout_ms=round(dataports.SYNC_CALL_TIMEOUT * 1000),
-                  peer_cpu_pct=peer_cpu * 100.0)
+                  peer_cpu_pct=peer_cpu * 100.0, host_steal_pct=steal)
     return result
 
 
@@ -480,9 +482,9 @@ def main(settings, runtime, python):
             for s in (sampler, peer):
                 if s is not None:
                     window.enter_context(s)
-            start = time.time_ns()
+            start, host0 = time.time_ns(), procs.host_cpu_ticks()
             time.sleep(settings.duration)
-            end = time.time_ns()
+            end, host1 = time.time_ns(), procs.host_cpu_ticks()
         session.check_alive()
         profiled = None
         if settings.profile_s > 0:
@@ -509,6 +511,7 @@ def main(settings, runtime, python):
     rate = result.get("output_timing", {}).get("achieved_rate_hz")
     if rate and "cpu_pct" in resources:   # comparable between windows of different loads
         resources["cpu_us_per_cycle"] = resources["cpu_pct"] / 100.0 / rate * 1e6
+    resources["host_steal_pct"] = procs.steal_pct(host0, host1)
     result["resources"] = resources
     if peer is not None:
         result["peer_cpu_pct"] = peer_cpu = peer.result().get("cpu_pct")

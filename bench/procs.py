@@ -59,6 +59,21 @@ def proc_cpu_s(pid):
     return _cpu_s(_stat_fields("/proc/%d/stat" % pid))
 
 
+def host_cpu_ticks():
+    """(steal, total) clock ticks of the whole machine so far, from /proc/stat's cpu line.
+    Steal is the time the hypervisor ran something else while this guest's virtual CPUs
+    wanted to run: the neighbours' share, which the load average does not show."""
+    with open("/proc/stat", encoding="ascii") as f:
+        ticks = [int(x) for x in f.readline().split()[1:9]]   # user ... softirq, steal
+    return (ticks[7] if len(ticks) == 8 else 0), sum(ticks)
+
+
+def steal_pct(before, after):
+    """Steal as a share of all the machine's CPU time between two host_cpu_ticks()."""
+    total = after[1] - before[1]
+    return (after[0] - before[0]) / total * 100.0 if total > 0 else 0.0
+
+
 def thread_stats(pid):
     """{tid: (utime + stime in seconds, scheduling, context switches)} for every thread of
     pid right now, from one read of each /proc/<pid>/task/<tid>/stat and status;

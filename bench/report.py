@@ -40,6 +40,7 @@ FIGURES = (
     ("resources.cpu_pct", "CPU (share of one core)", "%", "low"),
     ("resources.cpu_us_per_cycle", "CPU per delivered cycle", "us", "low"),
     ("resources.cpu_per_peer_cpu", "CPU / the peer process's CPU (same window)", "x", "low"),
+    ("resources.host_steal_pct", "host steal time (whole machine)", "%", "info"),
     ("resources.rss_kib.max", "RSS max", "KiB", "low"),
     ("resources.rss_growth_kib", "RSS growth over the window (abs)", "KiB", "noise"),
     ("resources.rss_growth_kib_per_h", "RSS growth rate (2nd half, fit)", "KiB/h", "info"),
@@ -228,10 +229,11 @@ def details(results):
     if against.get("peer_cpu_pct"):
         lines.append("omniORBpy floor in one process against the peer itself (its four "
                      "ports, the puts made with a %d ms deadline): %s; the peer process %s %% "
-                     "(floor / peer: %s)" % (
+                     "(floor / peer: %s); host steal time %s %%" % (
                          against["call_timeout_ms"], _floor_cpu(against),
                          _fmt(against["peer_cpu_pct"]),
-                         _fmt(against["cpu_pct"] / against["peer_cpu_pct"])))
+                         _fmt(against["cpu_pct"] / against["peer_cpu_pct"]),
+                         _fmt(against.get("host_steal_pct"))))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

@@ -13,7 +13,7 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench import cli, cxxpeer, report  # noqa: E402
+from bench import cli, cxxpeer, procs, report  # noqa: E402
 
 TINY = ["--duration", "0.5", "--warmup", "0.2", "--step-duration", "0.3",
         "--throughput-rates", "1000,2000"]
@@ -49,6 +49,7 @@ def check_runtime(r, rate=1000.0):
     assert 0 < resources["cpu_pct"] < 200
     assert resources["rss_kib"]["max"] > 1000
     assert resources["threads"] and "rss_growth_kib" in resources
+    assert 0.0 <= resources["host_steal_pct"] < 100.0
     steps = r["throughput"]["steps"]
     assert [s["rate_hz"] for s in steps][:1] == [1000.0]
     assert r["peer_rejected_samples"] == 0
@@ -173,6 +174,15 @@ def test_every_case_with_the_cxx_peer(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "Peer: C++, OpenRTM-aist 2." in printed and "against C++" in printed
     assert "the puts made with a 100 ms deadline" in printed
+
+
+def test_host_steal_is_a_share_of_the_machines_cpu_time():
+    """/proc/stat's steal ticks over all its ticks between two reads (no guest may have
+    any: then 0)."""
+    first = procs.host_cpu_ticks()
+    assert 0 <= first[0] <= first[1]
+    assert procs.steal_pct((5, 1000), (15, 1200)) == pytest.approx(5.0)
+    assert procs.steal_pct(first, first) == 0.0
 
 
 def test_cxx_peer_recordings_file_round_trip(tmp_path):
