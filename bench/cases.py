@@ -26,7 +26,14 @@ from bench import cxxpeer, procs, profile, stats
 from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 from rh_lab import netns
-from rh_lab.processes import NamingService, Process, omninames_binary, port_open, wait_until
+from rh_lab.processes import (
+    NamingService,
+    Process,
+    Processes,
+    omninames_binary,
+    port_open,
+    wait_until,
+)
 from rtmlite import dataports
 
 COMPONENT_NAME = "RH_HandCtrlWrapper.py"
@@ -117,7 +124,8 @@ def floor(settings, calls=2):
     over the Unix-domain transport (what the project's rtc.conf publishes) and over TCP.
     With the C++ peer (``peer_kind`` "cxx") also ``cxx``: the Python side against the
     C++ counterpart of bench/cxx/floor.cpp (a Python client putting to a C++ servant,
-    a C++ client putting to a Python servant), the C++ peer's call pattern."""
+    a C++ client putting to a Python servant), the C++ peer's call pattern. With either
+    peer ``against_peer``: the same ports in one process against the peer itself."""
     result = _floor(settings, calls, unix=True)
     result["tcp"] = _floor(settings, calls, unix=False)
     result["against_peer"] = _floor_against_peer(settings)
@@ -147,32 +155,33 @@ def _floor_one_process(settings, calls, call_timeout_ms=0):
     for stale in (sink_ior, own_ior):   # of an earlier call in the same directory
         if os.path.exists(stale):
             os.remove(stale)
-    env = env_for("embedded")
     duration = min(settings.duration, 20.0)
-    started = []
-
-    def start(argv, name):
-        started.append(Process(argv, env=env, cwd=REPO, name=name))
-        return started[-1]
+    started = Processes(env=env_for("embedded"), cwd=REPO)
     try:
-        start(_floor_argv("cxx", "serve", sink_ior) + ["--unix"], "floor1-sink")
-        own = start([sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
-                     "--peer-ior-file", sink_ior, "--unix", "--rate", str(settings.rate),
-                     "--duration", str(duration), "--calls", str(calls),
-                     "--call-timeout", str(call_timeout_ms)], "floor1-python")
+        started.start(_floor_argv("cxx", "serve", sink_ior) + ["--unix"], name="floor1-sink")
+        own = started.start(_floor_both_argv(settings, own_ior, [sink_ior], duration, calls,
+                                             call_timeout_ms), name="floor1-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
-        start(_floor_argv("cxx", "call", own_ior) + [
+        started.start(_floor_argv("cxx", "call", own_ior) + [
             "--rate", str(settings.rate * PEER_RATE_FACTOR), "--duration", str(duration + 2),
-            "--calls", str(calls), "--steady"], "floor1-caller")
+            "--calls", str(calls), "--steady"], name="floor1-caller")
         own.popen.wait(duration * 3 + 30)
         output = own.output()
     finally:
-        for proc in reversed(started):
-            proc.stop()
+        started.stop_all()
     result = _floor_both_result(output, calls, settings.rate)
     result.update(peer="cxx", call_timeout_ms=call_timeout_ms)
     return result
+
+
+def _floor_both_argv(settings, own_ior, sink_iors, duration, calls, call_timeout_ms):
+    """``bench.floor both`` serving at own_ior and putting `calls` times a cycle to each
+    sink of sink_iors (IOR files), over Unix-domain sockets."""
+    return [sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
+            *[arg for path in sink_iors for arg in ("--peer-ior-file", path)], "--unix",
+            "--rate", str(settings.rate), "--duration", str(duration), "--calls", str(calls),
+            "--call-timeout", str(call_timeout_ms)]
 
 
 def _floor_both_result(output, calls_per_cycle, rate):
@@ -206,23 +215,16 @@ def _floor_against_peer(settings):
         if os.path.exists(stale):
             os.remove(stale)
     duration = min(settings.duration, 20.0)
+    timeout_ms = round(dataports.SYNC_CALL_TIMEOUT * 1000)
     naming = NamingService().start()
-    started, link = [], None
-
-    def start(argv, name):
-        started.append(Process(argv, env=env_for("embedded"), cwd=REPO, name=name))
-        return started[-1]
+    started, link = Processes(env=env_for("embedded"), cwd=REPO), None
     try:
         conf = write_rtc_conf(os.path.join(work, "floorpeer-peer.conf"), naming.address,
                               settings.rate * PEER_RATE_FACTOR, component=False)
-        peer = start(_peer_argv(settings, conf, _peer_out(settings, "floorpeer")),
-                     "floorpeer-peer")
-        own = start([sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
-                     *[arg for path in sink_iors.values() for arg in ("--peer-ior-file", path)],
-                     "--unix", "--rate", str(settings.rate), "--duration", str(duration),
-                     "--calls", "1",
-                     "--call-timeout", str(round(dataports.SYNC_CALL_TIMEOUT * 1000))],
-                    "floorpeer-python")
+        peer = started.start(_peer_argv(settings, conf, _peer_out(settings, "floorpeer")),
+                             name="floorpeer-peer")
+        own = started.start(_floor_both_argv(settings, own_ior, sink_iors.values(), duration, 1,
+                                             timeout_ms), name="floorpeer-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
         with open(own_ior, encoding="ascii") as f:
@@ -250,12 +252,10 @@ def _floor_against_peer(settings):
     finally:
         if link is not None:
             link.close()
-        for proc in reversed(started):
-            proc.stop()
+        started.stop_all()
         naming.stop()
     result = _floor_both_result(output, calls_per_cycle=2, rate=settings.rate)
-    result.update(peer=settings.peer_kind,
-                  call_timeout_ms=round(dataports.SYNC_CALL_TIMEOUT * 1000),
+    result.update(peer=settings.peer_kind, call_timeout_ms=timeout_ms,
                   peer_cpu_pct=peer_cpu * 100.0, host_steal_pct=steal)
     return result
 
