@@ -53,6 +53,7 @@ BARE_FIGURES = ("throughput.limit_hz", "throughput.rate_kept_hz", "timing.achiev
                 "timing.period_ms.max", "timing.error_p99_pct", "timing.overrun_pct",
                 "resources.cpu_pct")
 MEMORY_NOISE_KIB = 256   # one pymalloc arena: growth below this over a window is noise
+STEAL_NOTICE_PCT = 5.0   # host steal time (% of the machine's CPU time) the report points out
 
 
 def get(tree, path):
@@ -254,6 +255,15 @@ def details(results):
             lines.append("py-spy --gil (%s): GIL held %s%% of a core; top self: %s" % (
                 runtime, _fmt(prof["gil_held_pct_of_core"]), ", ".join(
                     "%s %s%%" % (f["function"], _fmt(f["pct_of_core"])) for f in prof["self"][:8])))
+    stolen = {runtime: r["resources"]["host_steal_pct"]
+              for runtime, r in results.get("runtimes", {}).items()
+              if r.get("resources", {}).get("host_steal_pct", 0.0) > STEAL_NOTICE_PCT}
+    if stolen:
+        lines.append("host steal time above %g %% (%s): the hypervisor held this guest's CPUs "
+                     "back, and every process here paid for it in CPU and timing; compare such "
+                     "windows by the ratio to the peer's CPU, not by their absolute figures" % (
+                         STEAL_NOTICE_PCT, ", ".join("%s %s %%" % (runtime, _fmt(pct))
+                                                     for runtime, pct in stolen.items())))
     if lines:
         lines.append("")
     return lines

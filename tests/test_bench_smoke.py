@@ -185,6 +185,16 @@ def test_host_steal_is_a_share_of_the_machines_cpu_time():
     assert procs.steal_pct(first, first) == 0.0
 
 
+def test_the_report_points_out_a_window_with_high_steal():
+    """A window the hypervisor starved is named with its steal time; a quiet one is not."""
+    def results(steal):
+        return {"settings": {"rate_hz": 1000.0},
+                "runtimes": {"embedded": {"resources": {"host_steal_pct": steal}}}}
+    assert not any("steal" in line for line in report.details(results(0.4)))
+    noted = [line for line in report.details(results(31.0)) if "steal" in line]
+    assert len(noted) == 1 and "embedded 31 %" in noted[0]
+
+
 def test_cxx_peer_recordings_file_round_trip(tmp_path):
     """bench.cxxpeer.load reads the layout bench_peer.cpp writes (no build needed)."""
     arrays = {"sent_seq": [1, 2, 3], "th_mono": [], "bad": [0, 4]}
