@@ -9,7 +9,13 @@ from rtctree.rtc import RTC, SDOPackage
 from rh_client.errors import RTCError
 from rh_client.naming import Naming
 from rh_client.orb import get_orb, shutdown_orb
-from rh_client.ports import DATA_TYPE, find_port
+from rh_client.ports import DATA_TYPE, Connection, find_port
+
+
+def _push_properties(subscription):
+    """A corba_cdr push connector's properties, as rtcon gives them."""
+    return {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
+            "dataport.subscription_type": subscription, "dataport.data_type": DATA_TYPE}
 
 
 class LinkError(RuntimeError):
@@ -49,30 +55,24 @@ class Link:
     def connect(self, out_rtc, out_name, in_rtc, in_name, subscription="flush"):
         """Connect out_rtc.out_name -> in_rtc.in_name with corba_cdr push, as rtcon does."""
         out_port, in_port = self.port(out_rtc, out_name), self.port(in_rtc, in_name)
-        self._connect(out_name + in_name, [out_port, in_port], subscription, {})
+        props = [SDOPackage.NameValue(key, corba_any.to_any(value))
+                 for key, value in _push_properties(subscription).items()]
+        profile = RTC.ConnectorProfile(out_name + in_name, "", [out_port, in_port], props)
+        code, _ = out_port.connect(profile)
+        if code != RTC.RTC_OK:
+            raise LinkError("connect %s -> %s: %s" % (out_name, in_name, code))
 
     def attach(self, rtc, name, published=None, subscription="flush"):
-        """Connect rtc's port `name` alone (the connector profile names only that port),
-        corba_cdr push, with the `published` entries as the other end's (e.g. an
-        InPortCdr's ``dataport.corba_cdr.inport_ior``): how a bare CORBA process stands
-        in for the other port. The properties of the profile the port returns (what it
-        published itself, such as its InPort's IOR), as {key: string}."""
-        profile = self._connect(name + "-attached", [self.port(rtc, name)], subscription,
-                                published or {})
-        return {nv.name: corba_any.from_any(nv.value) for nv in profile.properties}
-
-    @staticmethod
-    def _connect(connector_name, ports, subscription, published):
-        props = [SDOPackage.NameValue(key, corba_any.to_any(value)) for key, value in (
-            ("dataport.dataflow_type", "push"),
-            ("dataport.interface_type", "corba_cdr"),
-            ("dataport.subscription_type", subscription),
-            ("dataport.data_type", DATA_TYPE), *published.items())]
-        profile = RTC.ConnectorProfile(connector_name, "", ports, props)
-        code, profile = ports[0].connect(profile)
-        if code != RTC.RTC_OK:
-            raise LinkError("connect %s: %s" % (connector_name, code))
-        return profile
+        """Connect rtc's port `name` alone (rh_client's one-sided Connection), corba_cdr
+        push, with the `published` entries as the other end's (e.g. an InPortCdr's
+        ``dataport.corba_cdr.inport_ior``): how a bare CORBA process stands in for the
+        other port. The returned profile's properties (what the port published itself,
+        such as its InPort's IOR), as {key: string}."""
+        properties = {**_push_properties(subscription), **(published or {})}
+        try:
+            return Connection(self.port(rtc, name), name + "-attached", properties).properties
+        except RTCError as err:
+            raise LinkError("attach %s: %s" % (name, err)) from err
 
     @staticmethod
     def ec(rtc):
