@@ -125,10 +125,12 @@ def floor(settings, calls=2):
     With the C++ peer (``peer_kind`` "cxx") also ``cxx``: the Python side against the
     C++ counterpart of bench/cxx/floor.cpp (a Python client putting to a C++ servant,
     a C++ client putting to a Python servant), the C++ peer's call pattern. With either
-    peer ``against_peer``: the same ports in one process against the peer itself."""
+    peer ``against_peer``: the same ports in one process against the peer itself, and
+    ``against_peer_batched``: the same with each cycle's two puts sent together."""
     result = _floor(settings, calls, unix=True)
     result["tcp"] = _floor(settings, calls, unix=False)
     result["against_peer"] = _floor_against_peer(settings)
+    result["against_peer_batched"] = _floor_against_peer(settings, batched=True)
     if settings.peer_kind == "cxx":
         result["one_process_cxx"] = _floor_one_process(settings, calls)
         result["one_process_cxx_deadline"] = _floor_one_process(
@@ -175,13 +177,14 @@ def _floor_one_process(settings, calls, call_timeout_ms=0):
     return result
 
 
-def _floor_both_argv(settings, own_ior, sink_iors, duration, calls, call_timeout_ms):
+def _floor_both_argv(settings, own_ior, sink_iors, duration, calls, call_timeout_ms,
+                     batched=False):
     """``bench.floor both`` serving at own_ior and putting `calls` times a cycle to each
     sink of sink_iors (IOR files), over Unix-domain sockets."""
     return [sys.executable, "-m", "bench.floor", "both", "--ior-file", own_ior,
             *[arg for path in sink_iors for arg in ("--peer-ior-file", path)], "--unix",
             "--rate", str(settings.rate), "--duration", str(duration), "--calls", str(calls),
-            "--call-timeout", str(call_timeout_ms)]
+            "--call-timeout", str(call_timeout_ms)] + ["--batched"] * batched
 
 
 def _floor_both_result(output, calls_per_cycle, rate):
@@ -200,13 +203,14 @@ def _floor_both_result(output, calls_per_cycle, rate):
             "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
 
 
-def _floor_against_peer(settings):
+def _floor_against_peer(settings, batched=False):
     """``bench.floor both`` connected to the peer itself (settings.peer_kind): the Python
     process serves the peer's ThPos and JointVel puts and puts once a cycle to each of its
     Th and JointGripVel InPorts, with the flush puts' deadline -- the component's four
     ports against the component's own peer (its reply times, its put timing), with no
     runtime or component between. The peer's CPU over the same loop comes with it, as
-    the main window's does."""
+    the main window's does. batched: the cycle's two puts sent before either reply is
+    awaited (the one batching of flush writes omniORB offers)."""
     work = settings.workdir
     own_ior = os.path.join(work, "floorpeer-own.ior")
     sink_iors = {name: os.path.join(work, "floorpeer-%s.ior" % name)
@@ -224,7 +228,7 @@ def _floor_against_peer(settings):
         peer = started.start(_peer_argv(settings, conf, _peer_out(settings, "floorpeer")),
                              name="floorpeer-peer")
         own = started.start(_floor_both_argv(settings, own_ior, sink_iors.values(), duration, 1,
-                                             timeout_ms), name="floorpeer-python")
+                                             timeout_ms, batched), name="floorpeer-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
         with open(own_ior, encoding="ascii") as f:
@@ -255,7 +259,7 @@ def _floor_against_peer(settings):
         started.stop_all()
         naming.stop()
     result = _floor_both_result(output, calls_per_cycle=2, rate=settings.rate)
-    result.update(peer=settings.peer_kind, call_timeout_ms=timeout_ms,
+    result.update(peer=settings.peer_kind, call_timeout_ms=timeout_ms, batched=batched,
                   peer_cpu_pct=peer_cpu * 100.0, host_steal_pct=steal)
     return result
 

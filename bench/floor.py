@@ -12,7 +12,7 @@ cycle (two calls made, two served).
     python -m bench.floor serve --ior-file FILE [--unix]
     python -m bench.floor call --ior-file FILE --rate 1000 --duration 10 --calls 2
     python -m bench.floor both --ior-file FILE --peer-ior-file PEER [--peer-ior-file PEER2]
-                               [--unix] --rate 1000 ...
+                               [--unix] [--batched] --rate 1000 ...
 
 ``both`` is the component's pattern in one process: it serves puts (its sink's IOR in
 FILE) and, once every PEER file exists, makes ``--calls`` puts per cycle to each sink
@@ -21,6 +21,9 @@ process's CPU is what these ports cost a Python component in one process (GIL
 hand-overs between the loop and the ORB thread included) before any runtime work. The
 sinks may be the InPorts of a live OpenRTM component (the IORs its connector profiles
 publish), and FILE's sink the target of that component's OutPorts.
+
+``--batched`` (``both``): each cycle's puts are all sent before any reply is awaited
+(omniORB's AMI pollers), the one way omniORB offers to batch flush writes.
 
 ``--unix``: the server also publishes omniORB's Unix-domain endpoint (as the project's
 rtc.conf does), which the client then uses. ``--call-timeout MS`` (``both``): the puts
@@ -107,11 +110,30 @@ def call(ior_file, rate, duration, calls):
     orb.destroy()
 
 
-def both(ior_file, peer_ior_files, rate, duration, calls, unix=False, call_timeout_ms=0):
+def _batched(sinks, calls, timeout_ms):
+    """One callable making every put of a cycle at once: each sent through omniORB's AMI
+    poller (``invoke_sendp``, what a ``sendp_put`` stub of ``omniidl -Wbami`` calls), then
+    every reply collected -- the cycle's puts in flight together instead of one round
+    trip after another."""
+    descriptor = OpenRTM.InPortCdr._d_put
+    targets = tuple(sink._obj for sink in sinks for _ in range(calls))
+    wait_ms = timeout_ms or 1000
+
+    def put_all(payload):
+        pollers = [obj.invoke_sendp("put", descriptor, (payload,), "put_excep")
+                   for obj in targets]
+        for poller in pollers:
+            poller.poll("put", wait_ms)
+    return (put_all,)
+
+
+def both(ior_file, peer_ior_files, rate, duration, calls, unix=False, call_timeout_ms=0,
+         batched=False):
     """Serve (as serve()) and, once every file of peer_ior_files exists, put to each of
     those sinks `calls` times per cycle (each put with a deadline of call_timeout_ms, 0:
-    none) for duration; print the CPU seconds of the process and of the loop's thread
-    over the loop, the puts made, and the puts served over the loop."""
+    none; with batched, all of a cycle's puts sent before any reply is awaited) for
+    duration; print the CPU seconds of the process and of the loop's thread over the
+    loop, the puts made, and the puts served over the loop."""
     orb, own_sink = _serving(ior_file, unix)
     while not all(os.path.exists(path) for path in peer_ior_files):
         time.sleep(0.01)
@@ -124,11 +146,15 @@ def both(ior_file, peer_ior_files, rate, duration, calls, unix=False, call_timeo
             omniORB.setClientCallTimeout(sink, call_timeout_ms)
         sink.put(payload)   # connect before measuring
         sinks.append(sink)
-    puts = tuple(sink.put for sink in sinks for _ in range(calls))
+    if batched:
+        puts = _batched(sinks, calls, call_timeout_ms)
+        puts[0](payload)    # the AMI invoker's threads start before measuring
+    else:
+        puts = tuple(sink.put for sink in sinks for _ in range(calls))
     count = max(1, round(duration * rate))
     thread0, served0 = time.thread_time(), own_sink.served
     used = _loop(puts, payload, rate, count)
-    print("%f %f %d %d" % (used, time.thread_time() - thread0, count * len(puts),
+    print("%f %f %d %d" % (used, time.thread_time() - thread0, count * len(sinks) * calls,
                            own_sink.served - served0), flush=True)
     orb.destroy()
 
@@ -154,10 +180,12 @@ def main(argv=None):
     b.add_argument("--calls", type=int, default=2)
     b.add_argument("--call-timeout", type=int, default=0, metavar="MS",
                    help="deadline of each put made, in ms (0: none)")
+    b.add_argument("--batched", action="store_true",
+                   help="send all of a cycle's puts before awaiting any reply (AMI pollers)")
     args = parser.parse_args(argv)
     if args.command == "both":
         both(args.ior_file, args.peer_ior_file, args.rate, args.duration, args.calls, args.unix,
-             args.call_timeout)
+             args.call_timeout, args.batched)
     elif args.command == "serve":
         serve(args.ior_file, args.unix)
     else:

@@ -226,15 +226,17 @@ def details(results):
                              one["calls_per_cycle"], one["calls_per_cycle"],
                              "with a %d ms deadline" % timeout if timeout else "with no deadline",
                              _floor_cpu(one)))
-    against = fl.get("against_peer", {})
-    if against.get("peer_cpu_pct"):
-        lines.append("omniORBpy floor in one process against the peer itself (its four "
-                     "ports, the puts made with a %d ms deadline): %s; the peer process %s %% "
-                     "(floor / peer: %s); host steal time %s %%" % (
-                         against["call_timeout_ms"], _floor_cpu(against),
-                         _fmt(against["peer_cpu_pct"]),
-                         _fmt(against["cpu_pct"] / against["peer_cpu_pct"]),
-                         _fmt(against.get("host_steal_pct"))))
+    for against in (fl.get("against_peer", {}), fl.get("against_peer_batched", {})):
+        if against.get("peer_cpu_pct"):
+            lines.append("omniORBpy floor in one process against the peer itself (its four "
+                         "ports, the puts made with a %d ms deadline%s): %s; the peer process "
+                         "%s %% (floor / peer: %s); host steal time %s %%" % (
+                             against["call_timeout_ms"],
+                             ", both sent before either reply is awaited"
+                             if against.get("batched") else "", _floor_cpu(against),
+                             _fmt(against["peer_cpu_pct"]),
+                             _fmt(against["cpu_pct"] / against["peer_cpu_pct"]),
+                             _fmt(against.get("host_steal_pct"))))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

@@ -67,22 +67,26 @@ def test_every_case_on_the_project_runtime(tmp_path, capsys):
     check_runtime(r)
     assert r["resources"]["cpu_per_peer_cpu"] == pytest.approx(
         r["resources"]["cpu_pct"] / r["peer_cpu_pct"])
-    check_floor_against_peer(results["orb_floor"]["against_peer"], "python")
+    check_floor_against_peer(results["orb_floor"], "python")
     names = {t["target"] for t in results["targets"]}
     assert any("CPU < 15 %" in n for n in names) and len(names) == len(results["targets"])
     assert set(results["comparison"]) == {path for path, *_ in report.FIGURES}
     printed = capsys.readouterr().out
     assert "period p99" in printed and "targets (embedded)" in printed
     assert "floor in one process against the peer itself" in printed
+    assert "both sent before either reply is awaited" in printed
 
 
-def check_floor_against_peer(floor, peer_kind):
-    """The floor connected to the peer's own ports: puts made to its two InPorts and the
-    puts its two OutPorts made answered, each about once a cycle."""
-    assert (floor["peer"], floor["calls_per_cycle"], floor["call_timeout_ms"]) == (
-        peer_kind, 2, 100)
-    assert floor["cpu_pct"] > 0 and floor["peer_cpu_pct"] > 0
-    assert 0.5 < floor["served_per_cycle"] < 2.5
+def check_floor_against_peer(floors, peer_kind):
+    """The floor connected to the peer's own ports, its puts made one after the other and
+    batched: puts made to its two InPorts and the puts its two OutPorts made answered,
+    each about once a cycle."""
+    for key, batched in (("against_peer", False), ("against_peer_batched", True)):
+        floor = floors[key]
+        assert (floor["peer"], floor["calls_per_cycle"], floor["call_timeout_ms"],
+                floor["batched"]) == (peer_kind, 2, 100, batched)
+        assert floor["cpu_pct"] > 0 and floor["peer_cpu_pct"] > 0
+        assert 0.5 < floor["served_per_cycle"] < 2.5
 
 
 @pytest.mark.openrtm
@@ -170,7 +174,7 @@ def test_every_case_with_the_cxx_peer(tmp_path, capsys):
                                                          "one_process_cxx_deadline"))
     assert (bare["call_timeout_ms"], deadline["call_timeout_ms"]) == (0, 100)
     assert bare["cpu_pct"] > 0 and deadline["cpu_pct"] > 0
-    check_floor_against_peer(results["orb_floor"]["against_peer"], "cxx")
+    check_floor_against_peer(results["orb_floor"], "cxx")
     printed = capsys.readouterr().out
     assert "Peer: C++, OpenRTM-aist 2." in printed and "against C++" in printed
     assert "the puts made with a 100 ms deadline" in printed
