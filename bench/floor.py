@@ -40,6 +40,8 @@ import omniORB
 from omniORB import CORBA, tcInternal
 from rtctree.rtc import RTC, OpenRTM, OpenRTM__POA
 
+from rtmlite import rtcd
+
 ORB_ARGS = ["-ORBendPoint", "giop:tcp:127.0.0.1:"]
 PAYLOAD_VALUES = 7     # JointGripVel's size: six joint velocities and the gripper's
 
@@ -157,6 +159,9 @@ def both(ior_file, peer_ior_files, rate, duration, calls, unix=False, call_timeo
     print("%f %f %d %d" % (used, time.thread_time() - thread0, count * len(sinks) * calls,
                            own_sink.served - served0), flush=True)
     orb.destroy()
+    # The AMI invoker's threads (--batched) outlive destroy(); interpreter teardown with
+    # them about aborts the process (SIGABRT, seen 1 run in 15), as rtcd.leave explains.
+    rtcd.leave(0)
 
 
 def main(argv=None):
