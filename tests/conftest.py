@@ -18,6 +18,14 @@ import hypothesis_profiles  # noqa: F401  (registers the profiles --hypothesis-p
 
 PURE_TIER = pathlib.Path(__file__).resolve().parent / "pure"
 
+# The suite tests the component on the project's runtime, in this process and in every
+# child (they inherit it); the opt-in tests run OpenRTM-aist-Python in an interpreter of
+# its own (openrtm_mixed.env_for). Left to choose by itself, an OpenRTM_aist installed in
+# this venv would be picked, and its own stubs of the OpenRTM IDL would replace rtctree's
+# here (remote exceptions then arrive as classes the tests do not catch).
+if not os.environ.get("RH_RTM_RUNTIME", "").strip():
+    os.environ["RH_RTM_RUNTIME"] = "embedded"
+
 
 @pytest.hookimpl(tryfirst=True)   # before ``-m`` selects by marker
 def pytest_configure(config):

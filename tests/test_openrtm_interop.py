@@ -1,28 +1,25 @@
 """Opt-in: the same Probe component on rtmlite and on OpenRTM-aist-Python, talking to each other.
 
-Skipped unless OpenRTM_aist is importable. Data goes both ways (rtcon out -> in in each
-direction, values checked on arrival) and a com_tool_ctrl service call is made each way.
+The OpenRTM Probe runs under the OpenRTM interpreter of the other opt-in tests
+(openrtm_mixed: ``$RH_OPENRTM_PYTHON`` or ``/opt/openrtm-venv/bin/python``), skipped with
+the reason when there is none. Data goes both ways (rtcon out -> in in each direction,
+values checked on arrival) and a com_tool_ctrl service call is made each way.
 """
-import importlib.util
 import os
 import sys
 
 import pytest
 
 import rtsupport
-from openrtm_mixed import env_for
+from openrtm_mixed import OPENRTM_PYTHON, env_for, opt_in_marks
 from rh_lab import rtcconf
 from rtsupport import rtshell, wait_until
 
-pytestmark = [
-    pytest.mark.openrtm,
-    pytest.mark.skipif(importlib.util.find_spec("OpenRTM_aist") is None,
-                       reason="opt-in interop test: OpenRTM-aist-Python (OpenRTM_aist) is not installed "
-                              "here; install it into this venv to compare rtmlite with the real OpenRTM"),
-]
+pytestmark = opt_in_marks()
 
 PROBE = os.path.join(rtsupport.REPO, "tests", "components", "Probe.py")
 RUNTIMES = ("embedded", "openrtm")
+INTERPRETERS = {"embedded": sys.executable, "openrtm": OPENRTM_PYTHON}
 
 
 def conf_for(tmp_path, service, runtime):
@@ -35,8 +32,8 @@ def conf_for(tmp_path, service, runtime):
 def pair(tmp_path, fresh_naming_service, processes):
     procs, paths = {}, {}
     for runtime in RUNTIMES:
-        procs[runtime] = processes.start([sys.executable, PROBE, "-f", conf_for(tmp_path, fresh_naming_service,
-                                                                                 runtime)],
+        procs[runtime] = processes.start([INTERPRETERS[runtime], PROBE,
+                                          "-f", conf_for(tmp_path, fresh_naming_service, runtime)],
                                          env=env_for(runtime), name=runtime)
         paths[runtime] = "/%s/%s.host_cxt/Probe0.rtc" % (fresh_naming_service.address, runtime)
     for runtime in RUNTIMES:
