@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from bench import cxxpeer, procs, profile, stats
+from bench import callgrind, cxxpeer, procs, profile, stats
 from bench.procs import REPO, ProcSampler, env_for, write_rtc_conf
 from bench.rtlink import Link, LinkError
 from rh_lab import netns
@@ -76,6 +76,7 @@ class Settings:
     peer_tcp_only: bool = False     # the peer publishes loopback TCP only (no giop:unix:)
     netns: bool = False             # component and peer on two network namespaces (veth)
     baseline_dir: str = ""          # runtime "baseline": the component, rtmlite, rtc.conf of this checkout
+    callgrind: str = ""             # the process run under callgrind: "comp", "peer" or "floor"
 
 
 def _bare_run(settings, rate, duration, name):
@@ -203,14 +204,27 @@ def _floor_both_result(output, calls_per_cycle, rate):
             "other_threads_cpu_pct": (used - loop_used) / wall * 100.0}
 
 
-def _floor_against_peer(settings, batched=False):
+def _instrument_at_start(settings, name):
+    """Whether the process run under callgrind is instrumented from its start: the C++
+    peer only (:func:`bench.callgrind.prefix`)."""
+    return name == "peer" and settings.peer_kind == "cxx"
+
+
+def _call_timeout(settings):
+    """The connectors' call timeout: OpenRTM's default (None), or a long one while a
+    process runs under callgrind."""
+    return callgrind.CALL_TIMEOUT_S if settings.callgrind else None
+
+
+def _floor_against_peer(settings, batched=False, during=None):
     """``bench.floor both`` connected to the peer itself (settings.peer_kind): the Python
     process serves the peer's ThPos and JointVel puts and puts once a cycle to each of its
     Th and JointGripVel InPorts, with the flush puts' deadline -- the component's four
     ports against the component's own peer (its reply times, its put timing), with no
     runtime or component between. The peer's CPU over the same loop comes with it, as
     the main window's does. batched: the cycle's two puts sent before either reply is
-    awaited (the one batching of flush writes omniORB offers)."""
+    awaited (the one batching of flush writes omniORB offers). during: called with the
+    floor's process once the peer puts to it and its sinks are published."""
     work = settings.workdir
     own_ior = os.path.join(work, "floorpeer-own.ior")
     sink_iors = {name: os.path.join(work, "floorpeer-%s.ior" % name)
@@ -219,7 +233,7 @@ def _floor_against_peer(settings, batched=False):
         if os.path.exists(stale):
             os.remove(stale)
     duration = min(settings.duration, 20.0)
-    timeout_ms = round(dataports.SYNC_CALL_TIMEOUT * 1000)
+    timeout_ms = round((_call_timeout(settings) or dataports.SYNC_CALL_TIMEOUT) * 1000)
     naming = NamingService().start()
     started, link = Processes(env=env_for("embedded"), cwd=REPO), None
     try:
@@ -227,8 +241,11 @@ def _floor_against_peer(settings, batched=False):
                               settings.rate * PEER_RATE_FACTOR, component=False)
         peer = started.start(_peer_argv(settings, conf, _peer_out(settings, "floorpeer")),
                              name="floorpeer-peer")
-        own = started.start(_floor_both_argv(settings, own_ior, sink_iors.values(), duration, 1,
-                                             timeout_ms, batched), name="floorpeer-python")
+        argv = _floor_both_argv(settings, own_ior, sink_iors.values(), duration, 1, timeout_ms,
+                                batched)
+        if settings.callgrind == "floor":
+            argv = callgrind.prefix(settings.workdir, False) + argv
+        own = started.start(argv, name="floorpeer-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
         with open(own_ior, encoding="ascii") as f:
@@ -236,7 +253,7 @@ def _floor_against_peer(settings, batched=False):
         link = Link(naming.address)
         rtc = link.resolve(PEER)
         for name in ("ThPos", "JointVel"):
-            link.attach(rtc, name, published)
+            link.attach(rtc, name, published, call_timeout=_call_timeout(settings))
         link.activate(rtc)
         peer_cpu0, wall0 = procs.proc_cpu_s(peer.pid), time.monotonic()
         host0 = procs.host_cpu_ticks()
@@ -247,6 +264,8 @@ def _floor_against_peer(settings, batched=False):
             with open(path + ".tmp", "w", encoding="ascii") as f:
                 f.write(ior)
             os.replace(path + ".tmp", path)
+        if during is not None:
+            during(own)
         own.popen.wait(duration * 3 + 30)
         peer_cpu = (procs.proc_cpu_s(peer.pid) - peer_cpu0) / (time.monotonic() - wall0)
         steal = procs.steal_pct(host0, procs.host_cpu_ticks())
@@ -337,6 +356,9 @@ class Session:
     def _start(self, argv, env, name, host=None, cwd=REPO):
         if host is not None:
             argv = host.command(argv)
+        if name == self.settings.callgrind:
+            argv = callgrind.prefix(self.settings.workdir,
+                                    _instrument_at_start(self.settings, name)) + argv
         if self.settings.chrt:      # every thread of the process, the ORB's too
             argv = ["chrt", "-f", str(self.settings.chrt)] + argv
         proc = Process(argv, env=env, cwd=cwd, name="%s-%s" % (self.tag, name))
@@ -396,7 +418,7 @@ class Session:
                 refs["peer"] = self.link.resolve(PEER)
                 for writer, out_port, reader, in_port in CONNECTIONS:
                     self.link.connect(refs[writer], out_port, refs[reader], in_port,
-                                      s.subscription)
+                                      s.subscription, _call_timeout(s))
                 self.link.activate(refs["peer"])
             self.link.activate(refs["comp"])
         except LinkError as err:
@@ -525,6 +547,54 @@ def main(settings, runtime, python):
     if profiled is not None:
         result["profile"] = profiled
     return result
+
+
+INSTRUCTION_SUBJECTS = ("comp", "floor", "peer")
+"""What ``instructions`` counts: the component (on rtmlite), the floor against the peer,
+the peer; with --baseline also "baseline", the component of that checkout."""
+
+
+def instructions(settings):
+    """User-space instructions per cycle under callgrind of each of INSTRUCTION_SUBJECTS
+    against the peer (settings.peer_kind), fitted over callgrind.RATES (windows of at
+    most 10 s): {subject: {per_cycle, per_second, points: [[Hz, instructions/s], ...]}}."""
+    reason = callgrind.available()
+    if reason:
+        raise CaseError("callgrind: %s" % reason)
+    window = min(settings.duration, 10.0)
+    result = {}
+    for subject in INSTRUCTION_SUBJECTS + ("baseline",) * bool(settings.baseline_dir):
+        points = []
+        for rate in callgrind.RATES:
+            workdir = os.path.join(settings.workdir, "callgrind-%s-%g" % (subject, rate))
+            os.makedirs(workdir, exist_ok=True)
+            one = dataclasses.replace(settings, rate=rate, workdir=workdir,
+                                      callgrind="comp" if subject == "baseline" else subject,
+                                      duration=window + callgrind.SETTLE_S + 5.0)
+            counted, seconds = _count(one, subject, window)
+            points.append([rate, counted / seconds])
+        per_cycle, per_second = callgrind.fit(points)
+        result[subject] = {"per_cycle": per_cycle, "per_second": per_second, "points": points}
+    return result
+
+
+def _count(settings, subject, window):
+    """(instructions, seconds) of one window of the subject under callgrind."""
+    measured = {}
+
+    def count(process):
+        measured["value"] = callgrind.window(process.pid, settings.workdir, window)
+
+    if subject == "floor":
+        _floor_against_peer(settings, during=count)
+    else:
+        runtime = "baseline" if subject == "baseline" else "embedded"
+        with Session(settings, runtime, sys.executable, "callgrind-" + subject) as session:
+            time.sleep(settings.warmup)
+            session.check_alive()
+            count(session.peer if subject == "peer" else session.comp)
+            session.check_alive()
+    return measured["value"]
 
 
 def instrumented(settings, runtime, python, throughput=True):

@@ -23,7 +23,9 @@ from bench import cases, cxxpeer, machine, procs, report
 from bench.procs import REPO
 from rh_lab.processes import Processes
 
-CASES = ("bare", "floor", "main", "cost", "throughput")
+DEFAULT_CASES = ("bare", "floor", "main", "cost", "throughput")
+CASES = DEFAULT_CASES + ("instructions",)
+"""``instructions`` (callgrind, a few minutes) only when asked for."""
 RUNTIMES = ("embedded", "openrtm")
 PEERS = ("python", "cxx")
 OPENRTM_CANDIDATES = (sys.executable, "/opt/openrtm-venv/bin/python")
@@ -50,8 +52,9 @@ def parse_args(argv):
                    help="default: both when an OpenRTM interpreter is found, else embedded")
     p.add_argument("--openrtm-python", default=None,
                    help="interpreter with OpenRTM_aist (default: this one or /opt/openrtm-venv)")
-    p.add_argument("--cases", default=",".join(CASES),
-                   help="comma list of %s (default all)" % ",".join(CASES))
+    p.add_argument("--cases", default=",".join(DEFAULT_CASES),
+                   help="comma list of %s (default all but instructions, which needs "
+                   "valgrind)" % ",".join(CASES))
     p.add_argument("--throughput-rates", default=",".join(
         "%g" % r for r in cases.Settings.throughput_rates), help="Hz, comma list, ascending")
     p.add_argument("--step-duration", type=float, default=5.0,
@@ -238,6 +241,9 @@ def main(argv=None):
                                         "throughput" in args.cases)
         if "floor" in args.cases:
             results["orb_floor"] = _run(errors, "omniORBpy put floor", cases.floor, settings)
+        if "instructions" in args.cases:
+            results["instructions"] = _run(errors, "instructions per cycle (callgrind)",
+                                           cases.instructions, settings)
         for runtime, python in runtimes:
             r = results["runtimes"].setdefault(runtime, {"runs": {}})
             if "main" in args.cases:

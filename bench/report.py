@@ -237,6 +237,20 @@ def details(results):
                              _fmt(against["peer_cpu_pct"]),
                              _fmt(against["cpu_pct"] / against["peer_cpu_pct"]),
                              _fmt(against.get("host_steal_pct"))))
+    counted = results.get("instructions") or {}
+    if all(subject in counted for subject in ("comp", "floor", "peer")):
+        per_cycle = {subject: counted[subject]["per_cycle"] for subject in ("comp", "floor", "peer")}
+        lines.append("instructions per cycle (callgrind, user space, at %s Hz): the component "
+                     "%s, the floor against the peer %s, the peer %s (component / floor %s, "
+                     "component / peer %s)" % (
+                         " and ".join("%g" % rate for rate, _ in counted["comp"]["points"]),
+                         _fmt(per_cycle["comp"]), _fmt(per_cycle["floor"]),
+                         _fmt(per_cycle["peer"]), _fmt(per_cycle["comp"] / per_cycle["floor"]),
+                         _fmt(per_cycle["comp"] / per_cycle["peer"])))
+        if "baseline" in counted:
+            base = counted["baseline"]["per_cycle"]
+            lines.append("instructions per cycle of the baseline's component: %s (this "
+                         "checkout / baseline: %s)" % (_fmt(base), _fmt(per_cycle["comp"] / base)))
     for runtime, r in results.get("runtimes", {}).items():
         threads = r.get("resources", {}).get("threads", [])
         if threads:

@@ -12,10 +12,14 @@ from rh_client.orb import get_orb, shutdown_orb
 from rh_client.ports import DATA_TYPE, Connection, find_port
 
 
-def _push_properties(subscription):
-    """A corba_cdr push connector's properties, as rtcon gives them."""
-    return {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
-            "dataport.subscription_type": subscription, "dataport.data_type": DATA_TYPE}
+def _push_properties(subscription, call_timeout=None):
+    """A corba_cdr push connector's properties, as rtcon gives them; with call_timeout
+    (seconds) the flush puts' deadline as well."""
+    properties = {"dataport.dataflow_type": "push", "dataport.interface_type": "corba_cdr",
+                  "dataport.subscription_type": subscription, "dataport.data_type": DATA_TYPE}
+    if call_timeout is not None:
+        properties["dataport.corba_cdr.call_timeout"] = "%g" % call_timeout
+    return properties
 
 
 class LinkError(RuntimeError):
@@ -52,23 +56,24 @@ class Link:
         except RTCError as err:
             raise LinkError(str(err)) from err
 
-    def connect(self, out_rtc, out_name, in_rtc, in_name, subscription="flush"):
+    def connect(self, out_rtc, out_name, in_rtc, in_name, subscription="flush",
+                call_timeout=None):
         """Connect out_rtc.out_name -> in_rtc.in_name with corba_cdr push, as rtcon does."""
         out_port, in_port = self.port(out_rtc, out_name), self.port(in_rtc, in_name)
         props = [SDOPackage.NameValue(key, corba_any.to_any(value))
-                 for key, value in _push_properties(subscription).items()]
+                 for key, value in _push_properties(subscription, call_timeout).items()]
         profile = RTC.ConnectorProfile(out_name + in_name, "", [out_port, in_port], props)
         code, _ = out_port.connect(profile)
         if code != RTC.RTC_OK:
             raise LinkError("connect %s -> %s: %s" % (out_name, in_name, code))
 
-    def attach(self, rtc, name, published=None, subscription="flush"):
+    def attach(self, rtc, name, published=None, subscription="flush", call_timeout=None):
         """Connect rtc's port `name` alone (rh_client's one-sided Connection), corba_cdr
         push, with the `published` entries as the other end's (e.g. an InPortCdr's
         ``dataport.corba_cdr.inport_ior``): how a bare CORBA process stands in for the
         other port. The returned profile's properties (what the port published itself,
         such as its InPort's IOR), as {key: string}."""
-        properties = {**_push_properties(subscription), **(published or {})}
+        properties = {**_push_properties(subscription, call_timeout), **(published or {})}
         try:
             return Connection(self.port(rtc, name), name + "-attached", properties).properties
         except RTCError as err:
