@@ -12,7 +12,9 @@
 - ``cost`` (:func:`instrumented`): the same component file run by :mod:`bench.host`,
   which records when each ``onExecute`` starts and how long it takes: the EC's timing
   (the actual period), the cycle cost, the ThPos->Th latency split at the cycle start;
-  then the ``throughput`` steps in the same processes (``set_rate`` on its EC).
+  then the ``throughput`` steps in the same processes (``set_rate`` on its EC);
+- ``instructions``: the user-space instructions per cycle of the component, the floor
+  against the peer and the peer, each under callgrind (:mod:`bench.callgrind`).
 """
 import contextlib
 import dataclasses
