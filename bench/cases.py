@@ -356,11 +356,11 @@ class Session:
         self.peer_out = _peer_out(settings, tag)
 
     def _start(self, argv, env, name, host=None, cwd=REPO):
-        if host is not None:
-            argv = host.command(argv)
-        if name == self.settings.callgrind:
+        if name == self.settings.callgrind:     # valgrind runs the program, in the host
             argv = callgrind.prefix(self.settings.workdir,
                                     _instrument_at_start(self.settings, name)) + argv
+        if host is not None:
+            argv = host.command(argv)
         if self.settings.chrt:      # every thread of the process, the ORB's too
             argv = ["chrt", "-f", str(self.settings.chrt)] + argv
         proc = Process(argv, env=env, cwd=cwd, name="%s-%s" % (self.tag, name))
