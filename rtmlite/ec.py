@@ -21,6 +21,9 @@ thread asks Linux for that scheduling class when it starts. Without the privileg
 (root, CAP_SYS_NICE or an ``rtprio`` limit) it logs a warning and runs at normal
 priority; the profile property ``scheduling`` says which applies.
 
+CPU affinity (``exec_cxt.cpu_affinity``, OpenRTM's key: CPU numbers, comma-separated):
+the EC thread binds itself to those CPUs when it starts (:mod:`rtmlite.affinity`).
+
 The GIL: a thread waking up waits for the GIL up to ``sys.getswitchinterval()`` (5 ms by
 default) when another Python thread is busy — five periods at 1 kHz. ``start()`` and
 ``set_rate()`` therefore lower the process's switch interval to a tenth of the period
@@ -56,7 +59,7 @@ import time
 from omniORB import CORBA
 from rtctree.rtc import RTC, RTC__POA, SDOPackage
 
-from rtmlite import orb
+from rtmlite import affinity, orb
 from rtmlite.ratelimit import RateLimitedLogs
 
 _log = logging.getLogger(__name__)
@@ -240,7 +243,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
 
     def __init__(self, rate=1000.0, sync_activation=True, sync_deactivation=True, sync_reset=True,
                  activation_timeout=0.5, deactivation_timeout=0.5, reset_timeout=0.5, name="ec",
-                 max_catchup=0, priority=None, policy="fifo"):
+                 max_catchup=0, priority=None, policy="fifo", cpus=None):
         rate = float(rate)
         if not (rate > 0 and math.isfinite(rate)):
             raise ValueError("execution rate must be a positive number of Hz, not %r" % rate)
@@ -248,6 +251,7 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
             raise ValueError("max_catchup must be a whole number of slots >= 0, not %r" % (max_catchup,))
         self._max_catchup = max_catchup
         self._priority, self._policy = priority, policy
+        self._cpus = cpus
         self._scheduling = "normal"
         self._rate = rate
         self._period = 1.0 / rate
@@ -326,6 +330,8 @@ class PeriodicExecutionContext(RTC__POA.ExecutionContextService):
         _set_fine_timer_slack()
         if self._priority is not None:
             self._scheduling = _real_time_scheduling(self._name, self._policy, self._priority)
+        if self._cpus:
+            affinity.bind_this_thread(self._cpus, "%s: exec_cxt.cpu_affinity" % self._name)
         self._thread_ident = threading.get_ident()
         try:
             self._loop()

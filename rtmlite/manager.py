@@ -23,7 +23,7 @@ import CosNaming
 from omniORB import CORBA
 from rtctree.rtc import RTC, SDOPackage
 
-from rtmlite import naming, orb as _orb, portbase
+from rtmlite import affinity, naming, orb as _orb, portbase
 from rtmlite.managerconfig import (
     INHERITED_KEYS,
     LOG_LEVELS,
@@ -346,6 +346,9 @@ class Manager:
                  self._config.getProperty("config_file") or "(defaults)")
         for message in unsupported_settings(self._config):
             log.warning("%s", message)
+        cpus = affinity.parse_cpus(self._config.getProperty("manager.cpu_affinity"))
+        if cpus:
+            affinity.bind_process(cpus)      # before the ORB's threads, which inherit it
         try:
             self._orb = _init_orb(orb_args(self._config))
         except Exception:

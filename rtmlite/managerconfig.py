@@ -11,6 +11,7 @@ import os
 import shlex
 
 from rtmlite import naming
+from rtmlite.affinity import parse_cpus
 from rtmlite.properties import Properties, yes_no
 
 log = logging.getLogger(__name__)
@@ -56,8 +57,8 @@ INHERITED_KEYS = [
     "os.arch", "os.hostname", "corba.endpoints", "corba.id", "exec_cxt.periodic.type",
     "exec_cxt.periodic.rate", "exec_cxt.sync_transition", "exec_cxt.transition_timeout",
     "exec_cxt.periodic.max_catchup", "exec_cxt.periodic.priority", "exec_cxt.periodic.policy",
-    "logger.enable", "logger.log_level", "naming.enable", "naming.type", "naming.formats",
-    "manager.instance_name",
+    "exec_cxt.cpu_affinity", "logger.enable", "logger.log_level", "naming.enable", "naming.type",
+    "naming.formats", "manager.instance_name",
 ]
 
 # Keys whose OpenRTM behaviour this runtime does not have: set explicitly, they are reported.
@@ -200,6 +201,10 @@ def validate_config(config, source, overrides=None):
             ok = False
         if not ok:
             fail(key, "is not a positive number")
+    try:
+        parse_cpus(config.getProperty("manager.cpu_affinity"))
+    except ValueError as err:
+        fail("manager.cpu_affinity", "has a bad entry: %s" % err)
     if config.getProperty("logger.log_level").strip().upper() not in LOG_LEVELS:
         fail("logger.log_level", "is not one of " + ", ".join(LOG_LEVELS))
     if config.getProperty("naming.type").strip() != "corba":

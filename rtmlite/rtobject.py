@@ -32,7 +32,7 @@ import uuid
 from omniORB import CORBA
 from rtctree.rtc import RTC, OpenRTM__POA, SDOPackage
 
-from rtmlite import nvutil, orb, portbase
+from rtmlite import affinity, nvutil, orb, portbase
 from rtmlite.config import ConfigAdmin, Configuration
 from rtmlite.ec import ECOTHER_OFFSET, PeriodicExecutionContext, check_scheduling
 from rtmlite.observer import EC_STATUS, PORT_PROFILE, RTC_STATUS, ObserverHub
@@ -300,6 +300,11 @@ class DataFlowComponentBase(OpenRTM__POA.DataFlowComponent):
             raise ValueError("exec_cxt.periodic.max_catchup %r is not a whole number of slots" % text) from None
         options["priority"], options["policy"] = check_scheduling(
             props.getProperty("exec_cxt.periodic.priority"), props.getProperty("exec_cxt.periodic.policy"))
+        text = props.getProperty("exec_cxt.cpu_affinity")
+        try:
+            options["cpus"] = affinity.parse_cpus(text)
+        except ValueError as err:
+            raise ValueError("exec_cxt.cpu_affinity %r: %s" % (text, err)) from None
         return PeriodicExecutionContext(rate, name="%s.ec%d" % (self.getInstanceName(), len(self._owned)),
                                         **options)
 

@@ -258,18 +258,26 @@ def test_bad_port_data_is_dropped_counted_and_moves_nothing(orb, wrapper_alone):
 
 # ---- as a user runs it: rtcd with the committed rtc.conf --------------------------------
 
-@pytest.mark.parametrize("launcher", [["-m", "rtmlite.rtcd"], ["RH_HandCtrlWrapper.py"]],
-                         ids=["rtcd", "standalone"])
-def test_committed_rtc_conf_starts_an_inactive_component(orb, naming_service, processes,
-                                                           launcher):
-    proc = processes.start([sys.executable] + launcher +
-                           ["-f", "rtc.conf", "-o", "corba.nameservers:" + naming_service.address],
+def _launch(naming_service, processes, launcher, *options):
+    """The component launched as a user does, with the committed rtc.conf and ``-o``
+    options; (process, its rtshell path) once it is in the naming service."""
+    argv = [sys.executable, *launcher, "-f", "rtc.conf", "-o",
+            "corba.nameservers:" + naming_service.address]
+    proc = processes.start(argv + [arg for option in options for arg in ("-o", option)],
                            name="wrapper")
     host_cxt = "%s.host_cxt" % os.uname().nodename
     path = "/%s/%s/%s.rtc" % (naming_service.address, host_cxt, WRAPPER)
     rtsupport.wait_until(lambda: rtsupport.rtshell("rtls", path, check=False).returncode == 0
                          or not proc.alive(), 20, what="the component in the naming service")
     assert proc.alive(), proc.output()
+    return proc, path
+
+
+@pytest.mark.parametrize("launcher", [["-m", "rtmlite.rtcd"], ["RH_HandCtrlWrapper.py"]],
+                         ids=["rtcd", "standalone"])
+def test_committed_rtc_conf_starts_an_inactive_component(orb, naming_service, processes,
+                                                           launcher):
+    proc, path = _launch(naming_service, processes, launcher)
     listing = rtsupport.rtshell("rtls", "-l", path).stdout
     # ports/inports/outports/service ports: the spec's, GripperStatus, and (interfaces
     # default) GripperState, Gripper and ManipulatorCommonInterface_Middle and _Common
@@ -280,5 +288,25 @@ def test_committed_rtc_conf_starts_an_inactive_component(orb, naming_service, pr
     assert "Instance name  com_tool_ctrl" in cat and "Type name      com_tool_ctrl" in cat
     conf = rtsupport.rtshell("rtconf", path, "-l", "list").stdout
     assert "max_width" in conf and "0.07" in conf and "jointnum" in conf
+    rtsupport.rtshell("rtexit", path)
+    proc.popen.wait(20)
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two CPUs to tell a bound process")
+def test_manager_cpu_affinity_binds_every_thread_of_rtcd(orb, naming_service, processes):
+    """OpenRTM's manager.cpu_affinity: the whole process, the ORB's threads serving calls too."""
+    cpu = max(os.sched_getaffinity(0))
+    proc, path = _launch(naming_service, processes, ["-m", "rtmlite.rtcd"],
+                         "manager.cpu_affinity:%d" % cpu)
+    rtsupport.rtshell("rtact", path)
+    bound = {}
+    for tid in map(int, os.listdir("/proc/%d/task" % proc.pid)):
+        try:
+            bound[tid] = os.sched_getaffinity(tid)
+        except ProcessLookupError:      # ended meanwhile (the thread of a closed connection)
+            pass
+    assert len(bound) >= 3                         # main, EC, ORB threads
+    assert bound == {tid: {cpu} for tid in bound}
+    assert "manager.cpu_affinity: bound to CPU %d" % cpu in proc.output()
     rtsupport.rtshell("rtexit", path)
     proc.popen.wait(20)

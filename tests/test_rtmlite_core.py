@@ -427,18 +427,25 @@ def test_max_catchup_runs_that_many_missed_slots_late_then_keeps_the_grid(make):
 
 
 @pytest.mark.parametrize("key, value, message", [
-    ("max_catchup", "-1", "max_catchup must be a whole number"),
-    ("max_catchup", "lots", "max_catchup 'lots' is not a whole number"),
-    ("priority", "0", "priority 0 is outside 1..99"),
-    ("priority", "high", "priority 'high' is not a whole number"),
-    ("policy", "idle", "policy 'idle' is not one of fifo, rr")])
+    ("periodic.max_catchup", "-1", "max_catchup must be a whole number"),
+    ("periodic.max_catchup", "lots", "max_catchup 'lots' is not a whole number"),
+    ("periodic.priority", "0", "priority 0 is outside 1..99"),
+    ("periodic.priority", "high", "priority 'high' is not a whole number"),
+    ("periodic.policy", "idle", "policy 'idle' is not one of fifo, rr"),
+    ("cpu_affinity", "0,x", "exec_cxt.cpu_affinity '0,x': 'x' is not a CPU number")])
 def test_bad_ec_scheduling_options_are_refused_with_a_message(caplog, key, value, message):
     comp = Recorder(None)
     p = Properties()
-    p.setProperty("exec_cxt.periodic." + key, value)
+    p.setProperty("exec_cxt." + key, value)
     comp.setProperties(p)
     assert comp.initialize() == RTC.BAD_PARAMETER
     assert message in caplog.text
+
+
+def _ec_thread_id(comp):
+    name = "rtmlite-%s.ec0" % comp.getInstanceName()
+    tid, = [t.native_id for t in threading.enumerate() if t.name == name]
+    return tid
 
 
 def _may_use_real_time():
@@ -450,8 +457,7 @@ def test_priority_puts_the_ec_thread_in_the_real_time_class(make):
     comp, ref = make(rate=100, exec_cxt__periodic__priority="5", exec_cxt__periodic__policy="rr")
     wait_until(lambda: nv_dict(ec_of(ref).get_profile().properties)["scheduling"] == "rr 5",
                what="the EC thread's scheduling")
-    name = "rtmlite-%s.ec0" % comp.getInstanceName()
-    tid, = [t.native_id for t in threading.enumerate() if t.name == name]
+    tid = _ec_thread_id(comp)
     assert os.sched_getscheduler(tid) == os.SCHED_RR and os.sched_getparam(tid).sched_priority == 5
     assert os.sched_getscheduler(threading.get_native_id()) == os.SCHED_OTHER   # only the EC
 
@@ -478,6 +484,29 @@ def test_priority_without_the_privilege_runs_at_normal_priority_and_says_so(tmp_
     assert out.returncode == 0, out.stderr
     assert "cannot run the execution context at FIFO priority 10" in out.stdout
     assert "scheduling: normal (fifo 10 refused) %d" % os.SCHED_OTHER in out.stdout
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two CPUs to tell a bound thread")
+def test_cpu_affinity_binds_the_ec_thread_only(make):
+    allowed = os.sched_getaffinity(0)
+    cpu = max(allowed)
+    comp, ref = make(rate=100, exec_cxt__cpu_affinity=str(cpu))
+    tid = _ec_thread_id(comp)
+    wait_until(lambda: os.sched_getaffinity(tid) == {cpu}, what="the EC thread bound")
+    assert os.sched_getaffinity(0) == allowed                     # this thread: not bound
+
+
+def test_cpu_affinity_on_a_cpu_not_available_warns_and_runs_unbound(make, caplog):
+    allowed = os.sched_getaffinity(0)
+    absent = max(allowed) + 1
+    comp, ref = make(rate=100, exec_cxt__cpu_affinity="%d" % absent)
+    wait_until(lambda: "not available to this process" in caplog.text, what="the warning")
+    assert "exec_cxt.cpu_affinity: CPU %d not available" % absent in caplog.text
+    assert os.sched_getaffinity(_ec_thread_id(comp)) == allowed
+    starts = []
+    comp.results["onExecute"] = lambda ec_id: starts.append(1) or RTC.RTC_OK
+    assert ec_of(ref).activate_component(ref) == RTC.RTC_OK
+    wait_until(lambda: len(starts) >= 5, what="ticks on the unbound EC")
 
 
 def test_1khz_median_period_and_switch_interval(make):

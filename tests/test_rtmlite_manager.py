@@ -83,6 +83,8 @@ def test_load_config_layers_defaults_file_and_options(tmp_path):
     ("logger.log_level: LOUD", "logger.log_level: 'LOUD' is not one of"),
     ("corba.nameservers: 127.0.0.1:x", "corba.nameservers"),
     ("corba.args: -ORBfoo 'unterminated", "corba.args"),
+    ("manager.cpu_affinity: 0, one",
+     "manager.cpu_affinity: '0, one' has a bad entry: 'one' is not a CPU number"),
 ])
 def test_bad_rtc_conf_names_file_key_and_value(tmp_path, line, message):
     conf = write_conf(tmp_path, line + "\n")
