@@ -79,13 +79,22 @@ class Settings:
     netns: bool = False             # component and peer on two network namespaces (veth)
     baseline_dir: str = ""          # runtime "baseline": the component, rtmlite, rtc.conf of this checkout
     callgrind: str = ""             # the process run under callgrind: "comp", "peer" or "floor"
+    cpu_affinity: str = ""          # CPUs of every process: manager.cpu_affinity, else taskset
+
+
+def _on_cpus(settings, argv):
+    """argv run on settings.cpu_affinity's CPUs (every thread), for every process but the
+    component, which gets ``manager.cpu_affinity`` (:func:`bench.procs.write_rtc_conf`).
+    Not the peer's key: OpenRTM-aist C++ 2.1.0 binds the first N CPUs whatever the N
+    numbers say, and only the threads created after it (docs/benchmarks.md)."""
+    return ["taskset", "-c", settings.cpu_affinity] + argv if settings.cpu_affinity else argv
 
 
 def _bare_run(settings, rate, duration, name):
     """Tick times of one bare-loop process (warm-up included)."""
     out = os.path.join(settings.workdir, name + ".npz")
-    argv = [sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
-            "--duration", str(duration), "--out", out]
+    argv = _on_cpus(settings, [sys.executable, "-m", "bench.bareloop", "--rate", str(rate),
+                               "--duration", str(duration), "--out", out])
     if settings.chrt and settings.chrt_bare:
         argv = ["chrt", "-f", str(settings.chrt)] + argv
     proc = Process(argv,
@@ -163,12 +172,13 @@ def _floor_one_process(settings, calls, call_timeout_ms=0):
     duration = min(settings.duration, 20.0)
     started = Processes(env=env_for("embedded"), cwd=REPO)
     try:
-        started.start(_floor_argv("cxx", "serve", sink_ior) + ["--unix"], name="floor1-sink")
-        own = started.start(_floor_both_argv(settings, own_ior, [sink_ior], duration, calls,
-                                             call_timeout_ms), name="floor1-python")
+        started.start(_floor_argv(settings, "cxx", "serve", sink_ior) + ["--unix"], name="floor1-sink")
+        own = started.start(_on_cpus(settings, _floor_both_argv(
+            settings, own_ior, [sink_ior], duration, calls, call_timeout_ms)),
+            name="floor1-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
-        started.start(_floor_argv("cxx", "call", own_ior) + [
+        started.start(_floor_argv(settings, "cxx", "call", own_ior) + [
             "--rate", str(settings.rate * PEER_RATE_FACTOR), "--duration", str(duration + 2),
             "--calls", str(calls), "--steady"], name="floor1-caller")
         own.popen.wait(duration * 3 + 30)
@@ -241,13 +251,13 @@ def _floor_against_peer(settings, batched=False, during=None):
     try:
         conf = write_rtc_conf(os.path.join(work, "floorpeer-peer.conf"), naming.address,
                               settings.rate * PEER_RATE_FACTOR, component=False)
-        peer = started.start(_peer_argv(settings, conf, _peer_out(settings, "floorpeer")),
-                             name="floorpeer-peer")
+        peer = started.start(_on_cpus(settings, _peer_argv(settings, conf, _peer_out(
+            settings, "floorpeer"))), name="floorpeer-peer")
         argv = _floor_both_argv(settings, own_ior, sink_iors.values(), duration, 1, timeout_ms,
                                 batched)
         if settings.callgrind == "floor":
             argv = callgrind.prefix(settings.workdir, False) + argv
-        own = started.start(argv, name="floorpeer-python")
+        own = started.start(_on_cpus(settings, argv), name="floorpeer-python")
         wait_until(lambda: os.path.exists(own_ior) or not own.alive(), 30,
                    what="bench.floor both's IOR")
         with open(own_ior, encoding="ascii") as f:
@@ -285,17 +295,17 @@ def _floor_against_peer(settings, batched=False, during=None):
     return result
 
 
-def _floor_argv(side, command, ior):
+def _floor_argv(settings, side, command, ior):
     if side == "cxx":
-        return [cxxpeer.floor_executable(), command, "--ior-file", ior]
-    return [sys.executable, "-m", "bench.floor", command, "--ior-file", ior]
+        return _on_cpus(settings, [cxxpeer.floor_executable(), command, "--ior-file", ior])
+    return _on_cpus(settings, [sys.executable, "-m", "bench.floor", command, "--ior-file", ior])
 
 
 def _floor(settings, calls, unix, server="python", client="python"):
     ior = os.path.join(settings.workdir, "floor-%s-%s-%s.ior" % (
         "unix" if unix else "tcp", server, client))
     env = env_for("embedded")
-    server_proc = Process(_floor_argv(server, "serve", ior) + ["--unix"] * unix, env=env,
+    server_proc = Process(_floor_argv(settings, server, "serve", ior) + ["--unix"] * unix, env=env,
                           cwd=REPO, name="floor-serve")
     try:
         deadline = time.monotonic() + 30
@@ -306,7 +316,7 @@ def _floor(settings, calls, unix, server="python", client="python"):
         duration = min(settings.duration, 20.0)
         time.sleep(0.2)  # the server finishes start-up (its CPU so far is not the calls')
         server_cpu0 = procs.proc_cpu_s(server_proc.pid)
-        client_proc = Process(_floor_argv(client, "call", ior) + [
+        client_proc = Process(_floor_argv(settings, client, "call", ior) + [
             "--rate", str(settings.rate), "--duration", str(2 * duration),
             "--calls", str(calls)], env=env, cwd=REPO, name="floor-call")
         client_proc.popen.wait(duration * 6 + 30)
@@ -363,6 +373,8 @@ class Session:
             argv = host.command(argv)
         if self.settings.chrt:      # every thread of the process, the ORB's too
             argv = ["chrt", "-f", str(self.settings.chrt)] + argv
+        if name != "comp":          # the component binds itself: manager.cpu_affinity
+            argv = _on_cpus(self.settings, argv)
         proc = Process(argv, env=env, cwd=cwd, name="%s-%s" % (self.tag, name))
         self.procs.append(proc)
         return proc
@@ -402,7 +414,8 @@ class Session:
         code = s.baseline_dir if self.runtime == "baseline" else REPO
         comp_conf = write_rtc_conf(os.path.join(workdir, self.tag + "-comp.conf"), naming,
                                    s.rate, ec_priority=s.ec_priority,
-                                   endpoint=comp_host and comp_host.address, checkout=code)
+                                   endpoint=comp_host and comp_host.address, checkout=code,
+                                   cpu_affinity=s.cpu_affinity)
         component = os.path.join(code, COMPONENT_NAME)
         env = env_for("embedded" if self.runtime == "baseline" else self.runtime)
         env["PYTHONPATH"] = code

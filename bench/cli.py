@@ -22,6 +22,7 @@ import numpy as np
 from bench import cases, cxxpeer, machine, procs, report
 from bench.procs import REPO
 from rh_lab.processes import Processes
+from rtmlite import affinity
 
 DEFAULT_CASES = ("bare", "floor", "main", "cost", "throughput")
 CASES = DEFAULT_CASES + ("instructions",)
@@ -93,6 +94,10 @@ def parse_args(argv):
     p.add_argument("--chrt-bare", action="store_true",
                    help="with --chrt: the bare loop under chrt -f N as well, so that it is "
                         "compared under the same scheduling")
+    p.add_argument("--cpu-affinity", default="", metavar="CPUS",
+                   help="run the component, the peer and every other process of the bench "
+                        "on these CPUs (comma list): manager.cpu_affinity in the component's "
+                        "rtc.conf, taskset for the others")
     p.add_argument("--background-load", type=int, default=0, metavar="N",
                    help="run N busy processes (bench/load.py, about half a core each) "
                         "for the whole invocation: numbers under a reproducible load")
@@ -122,6 +127,13 @@ def parse_args(argv):
         p.error("--background-load: a number of processes >= 0")
     if not (0 <= args.ec_priority <= 99 and 0 <= args.chrt <= 99):
         p.error("--ec-priority, --chrt: 1..99 (0: normal scheduling)")
+    try:
+        cpus = affinity.parse_cpus(args.cpu_affinity)
+    except ValueError as err:
+        p.error("--cpu-affinity: %s" % err)
+    if cpus and not cpus <= os.sched_getaffinity(0):
+        p.error("--cpu-affinity: this machine lets the bench use CPUs %s" % ",".join(
+            map(str, sorted(os.sched_getaffinity(0)))))
     if args.peer == "cxx" and not args.no_peer:
         missing = cxxpeer.missing_reason()
         if missing:
@@ -201,7 +213,7 @@ def main(argv=None):
                               chrt_bare=args.chrt_bare, workdir=workdir,
                               netns=args.netns, peer_kind=args.peer,
                               peer_tcp_only=args.peer_tcp_only,
-                              baseline_dir=args.baseline or "")
+                              baseline_dir=args.baseline or "", cpu_affinity=args.cpu_affinity)
     pythons = {r: py for r, py in runtimes if r != "baseline"}
     if "embedded" not in pythons:   # the peer and the bare loop still run on this one
         pythons["bench"] = sys.executable
@@ -218,7 +230,7 @@ def main(argv=None):
                      "warmup_s": args.warmup, "subscription": args.subscription,
                      "peer": not args.no_peer, "ec_priority": args.ec_priority,
                      "background_load": args.background_load, "chrt": args.chrt,
-                     "chrt_bare": args.chrt_bare,
+                     "chrt_bare": args.chrt_bare, "cpu_affinity": args.cpu_affinity,
                      "netns": args.netns, "peer_kind": args.peer,
                      "peer_tcp_only": args.peer_tcp_only,
                      "baseline": args.baseline,

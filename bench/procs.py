@@ -25,14 +25,15 @@ def env_for(runtime):
 
 
 def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0,
-                   endpoint=None, checkout=REPO):
+                   endpoint=None, checkout=REPO, cpu_affinity=""):
     """The rtc.conf of ``checkout`` (this one, or a --baseline's) with this run's naming
     service, rate and a flat naming format (``<instance>.rtc``). For the component (run
     as a script, which creates its own instance) its config file by absolute path and no
     preload; for a peer only the process-wide keys. ``ec_priority`` > 0 asks for a real-time EC thread
     (``exec_cxt.periodic.priority``; OpenRTM-aist-Python ignores the key). ``endpoint``:
     the process's one TCP endpoint instead of the project's loopback and Unix-domain
-    ones (a host of a netns lab)."""
+    ones (a host of a netns lab). ``cpu_affinity``: the CPUs of the process
+    (``manager.cpu_affinity``, which every OpenRTM-aist manager and rtmlite read)."""
     keys = rtcconf.read(os.path.join(checkout, "rtc.conf"))
     for key in list(keys):
         component_key = key.endswith(".config_file") or key == "configuration.active_config"
@@ -51,6 +52,8 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0,
         keys["exec_cxt.periodic.priority"] = str(ec_priority)
     if endpoint:
         keys["corba.endpoints"] = endpoint + ":"
+    if cpu_affinity:
+        keys["manager.cpu_affinity"] = cpu_affinity
     return rtcconf.write(path, keys)
 
 

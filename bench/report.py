@@ -323,6 +323,8 @@ def header(results):
     if s.get("chrt"):
         extra += ", component and peer processes%s under chrt -f %d" % (
             " and the bare loop" if s.get("chrt_bare") else "", s["chrt"])
+    if s.get("cpu_affinity"):
+        extra += ", every process on CPU %s (manager.cpu_affinity, taskset)" % s["cpu_affinity"]
     if s.get("background_load"):
         extra += ", %d background load processes" % s["background_load"]
     if s.get("netns"):

@@ -223,3 +223,12 @@ def test_cxx_peer_refused_with_a_reason_when_not_built(tmp_path, monkeypatch, ca
     with pytest.raises(SystemExit):
         cli.parse_args(["--peer", "cxx"])
     assert "bench/cxx/build.sh" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("cpus, message", [
+    ("0,x", "'x' is not a CPU number"),
+    ("%d" % (max(os.sched_getaffinity(0)) + 1), "this machine lets the bench use CPUs")])
+def test_cpu_affinity_refused_with_a_reason(capsys, cpus, message):
+    with pytest.raises(SystemExit):
+        cli.parse_args(["--cpu-affinity", cpus])
+    assert message in capsys.readouterr().err
