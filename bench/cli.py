@@ -132,8 +132,8 @@ def parse_args(argv):
     except ValueError as err:
         p.error("--cpu-affinity: %s" % err)
     if cpus and not cpus <= os.sched_getaffinity(0):
-        p.error("--cpu-affinity: this machine lets the bench use CPUs %s" % ",".join(
-            map(str, sorted(os.sched_getaffinity(0)))))
+        p.error("--cpu-affinity: this machine lets the bench use CPUs %s"
+                % affinity.listed(os.sched_getaffinity(0)))
     if args.peer == "cxx" and not args.no_peer:
         missing = cxxpeer.missing_reason()
         if missing:

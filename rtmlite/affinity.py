@@ -35,8 +35,9 @@ def bind_process(cpus, key="manager.cpu_affinity"):
     _bind(cpus, key, None)
 
 
-def bind_this_thread(cpus, key="exec_cxt.cpu_affinity"):
-    """Bind the calling thread to ``cpus`` (0 is the calling thread for Linux)."""
+def bind_this_thread(cpus, key):
+    """Bind the calling thread to ``cpus`` (0 is the calling thread for Linux); ``key``
+    names the setting in the log."""
     _bind(cpus, key, [0])
 
 
@@ -48,7 +49,7 @@ def _bind(cpus, key, threads):
         missing = cpus - allowed
         if missing:
             _log.warning("%s: CPU %s not available to this process (it may use %s): not bound, "
-                         "every allowed CPU is used", key, _listed(missing), _listed(allowed))
+                         "every allowed CPU is used", key, listed(missing), listed(allowed))
             return
         if threads is None:
             threads = [int(tid) for tid in os.listdir("/proc/self/task")]
@@ -56,11 +57,11 @@ def _bind(cpus, key, threads):
             os.sched_setaffinity(tid, cpus)
     except (AttributeError, OSError) as err:     # not Linux: no sched_*affinity, no /proc
         _log.warning("%s: cannot bind to CPU %s (%s): every allowed CPU is used", key,
-                     _listed(cpus), getattr(err, "strerror", None) or err)
+                     listed(cpus), getattr(err, "strerror", None) or err)
         return
-    _log.info("%s: bound to CPU %s", key, _listed(cpus))
+    _log.info("%s: bound to CPU %s", key, listed(cpus))
 
 
-def _listed(cpus):
+def listed(cpus):
     """CPU numbers as rtc.conf writes them: ascending, comma-separated."""
     return ",".join(map(str, sorted(cpus)))
