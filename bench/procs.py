@@ -52,6 +52,7 @@ def write_rtc_conf(path, naming_address, rate_hz, component=True, ec_priority=0,
         keys["exec_cxt.periodic.priority"] = str(ec_priority)
     if endpoint:
         keys["corba.endpoints"] = endpoint + ":"
+        keys["corba.args"] = rtcconf.tcp_only(keys.get("corba.args", ""))
     if cpu_affinity:
         keys["manager.cpu_affinity"] = cpu_affinity
     return rtcconf.write(path, keys)

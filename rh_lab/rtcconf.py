@@ -6,18 +6,36 @@ A file is built from dicts of keys (later ones win), written one ``key: value`` 
 from __future__ import annotations
 
 import os
+import shlex
+
+from rtmlite.managerconfig import OPENRTM_CORBA_ARGS, split_unix_endpoints
+
+# omniORB's Unix-domain endpoint where every OpenRTM release reads it: corba.args (1.x makes
+# each corba.endpoints entry a TCP endpoint)
+UNIX_ENDPOINT_ARGS = "-ORBendPoint giop:unix:"
 
 
 def loopback_keys(naming, formats="%n.rtc", rate=1000.0, log_level="INFO",
-                  endpoints="127.0.0.1:"):
+                  endpoints="127.0.0.1:", unix=False):
     """The process-wide keys: registered at ``naming`` (host:port) under ``formats``,
-    serving on loopback only, logging to stdout, the EC at ``rate`` Hz."""
-    return {"corba.nameservers": naming,
+    serving on loopback only (``unix``: and omniORB's Unix-domain transport, as the
+    project's rtc.conf), logging to stdout, the EC at ``rate`` Hz."""
+    keys = {"corba.nameservers": naming,
             "corba.endpoints": endpoints,
             "naming.formats": formats,
             "logger.file_name": "stdout",
             "logger.log_level": log_level,
             "exec_cxt.periodic.rate": "%g" % rate}
+    if unix:
+        keys["corba.args"] = OPENRTM_CORBA_ARGS + " " + UNIX_ENDPOINT_ARGS
+    return keys
+
+
+def tcp_only(corba_args):
+    """``corba_args`` without Unix-domain endpoints, for a process to be reached over TCP
+    alone (a netns lab host: the namespaces share the file system, so its socket would
+    be reached from every host)."""
+    return shlex.join(split_unix_endpoints(shlex.split(corba_args))[0])
 
 
 def component_keys(module_path, type_name, category, conf_file=None, params=None,

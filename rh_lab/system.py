@@ -200,19 +200,15 @@ class System:
         return address
 
     # -- components --------------------------------------------------------------------
-    def endpoints(self, endpoint=None):
-        """corba.endpoints of a component: as the project's rtc.conf on loopback, the
-        one given address otherwise."""
-        endpoint = endpoint or self.endpoint
-        return "127.0.0.1:, giop:unix:" if endpoint == LOOPBACK else "%s:" % endpoint
-
     def conf_keys(self, member, endpoint=None):
         """The rtc.conf keys of one component's process (dicts, later ones win);
-        ``endpoint``: its address when not the system's."""
+        ``endpoint``: its address when not the system's. On loopback it serves as the
+        project's rtc.conf does (TCP and omniORB's Unix-domain transport)."""
         path = member.path()
         conf_file = member.conf_file and os.path.join(os.path.dirname(path), member.conf_file)
+        endpoint = endpoint or self.endpoint
         return (rtcconf.loopback_keys(self.naming, self.naming_format, member.rate or self.rate,
-                                      endpoints=self.endpoints(endpoint)),
+                                      endpoints=endpoint + ":", unix=endpoint == LOOPBACK),
                 rtcconf.component_keys(path, member.type_name, member.category, conf_file),
                 self.extra_conf.get(member.instance, {}))
 

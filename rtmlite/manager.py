@@ -35,6 +35,7 @@ from rtmlite.managerconfig import (
     load_config,
     orb_args,
     split_list,
+    split_unix_endpoints,
     to_bool,
     unsupported_settings,
 )
@@ -54,18 +55,6 @@ _ORB_SHUTDOWN_WAIT_S = 1.0
 _ORB_SHUTDOWN_BUSY_WAIT_S = 0.2
 
 
-def _without_unix_endpoints(args):
-    out, unix = [], []
-    pairs = iter(args)
-    for arg in pairs:
-        if arg == "-ORBendPoint":
-            value = next(pairs, "")
-            (unix if value.startswith("giop:unix:") else out).extend([arg, value])
-        else:
-            out.append(arg)
-    return out, unix[1::2]
-
-
 def _init_orb(args):
     """The ORB with these args. A Unix-domain endpoint omniORB cannot create (its socket
     directory, /tmp/omni-$USER or ORBunixTransportDirectory, not writable) is left out
@@ -76,15 +65,15 @@ def _init_orb(args):
         return _orb.init(args)
     except CORBA.INITIALIZE as err:
         failure = err
-    others, unix = _without_unix_endpoints(args)
+    others, unix = split_unix_endpoints(args)
     if unix:
         try:
             orb = _orb.init(others)
         except CORBA.INITIALIZE:
             pass                    # not (only) the Unix-domain endpoint: report them all
         else:
-            log.warning("corba.endpoints: omniORB cannot create the Unix-domain endpoint %s "
-                        "(is its socket directory, /tmp/omni-$USER or "
+            log.warning("corba.endpoints/corba.args: omniORB cannot create the Unix-domain "
+                        "endpoint %s (is its socket directory, /tmp/omni-$USER or "
                         "ORBunixTransportDirectory, writable?); continuing without it",
                         ", ".join(unix))
             return orb

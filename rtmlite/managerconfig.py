@@ -19,6 +19,7 @@ log = logging.getLogger(__name__)
 RTMLITE_VERSION = "0.1.0"
 OPENRTM_VERSION = "2.1.0"   # the OpenRTM release whose behaviour this runtime follows
 
+OPENRTM_CORBA_ARGS = "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"
 # OpenRTM's defaults (DefaultConfiguration.py) for the keys this runtime reads or reports.
 DEFAULT_CONFIG = [
     ("config.version", OPENRTM_VERSION),
@@ -41,7 +42,7 @@ DEFAULT_CONFIG = [
     ("naming.formats", "%h.host_cxt/%n.rtc"),
     ("naming.update.enable", "YES"),
     ("naming.update.interval", "10.0"),
-    ("corba.args", "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"),
+    ("corba.args", OPENRTM_CORBA_ARGS),
     ("corba.endpoints", "all"),
     ("corba.id", "omniORB"),
     ("corba.nameservers", "localhost"),
@@ -251,6 +252,20 @@ def _is_orb_endpoint(endpoint):
     return any(endpoint.startswith(head) for head in
                ("giop:", "iiop://", "diop://", "uiop://", "ssliop://", "shmiop://", "htiop://",
                 "inet:"))
+
+
+def split_unix_endpoints(args):
+    """ORB arguments split into (the others, the ``giop:unix:`` endpoints' values), from
+    corba.endpoints and corba.args alike."""
+    out, unix = [], []
+    pairs = iter(args)
+    for arg in pairs:
+        if arg == "-ORBendPoint":
+            value = next(pairs, "")
+            (unix if value.startswith("giop:unix:") else out).extend([arg, value])
+        else:
+            out.append(arg)
+    return out, unix[1::2]
 
 
 def orb_args(config):

@@ -20,6 +20,7 @@ from rtctree.rtc import RTC
 import gripper_logic as gl
 import rtsupport
 from corba_peer import WRAPPER, Component, orb, resolve, service
+from rh_lab import rtcconf
 from rh_lab.processes import omninames_binary
 from rtsupport import free_port, rtshell
 
@@ -79,10 +80,11 @@ def _start(processes, naming, tmp_path, args, endpoint_host="127.0.0.1", unix_di
     """The wrapper with these ORB args; ``unix_directory``: also rtc.conf's ``giop:unix:``
     endpoint, its socket in that directory (ORBunixTransportDirectory)."""
     port = free_port()
-    endpoints = "%s:%d" % (endpoint_host, port) + (", giop:unix:" if unix_directory else "")
+    if unix_directory:
+        args += " " + rtcconf.UNIX_ENDPOINT_ARGS
     env = {"ORBunixTransportDirectory": unix_directory} if unix_directory else None
     comp = Component(processes, tmp_path, naming, WRAPPER, wait=False, env=env, extra=[
-        "corba.endpoints: %s" % endpoints, "corba.args: %s" % args])
+        "corba.endpoints: %s:%d" % (endpoint_host, port), "corba.args: %s" % args])
     comp.wait_for(r"RH_HandCtrlWrapper0 registered as")   # its client side is not restricted
     comp.orb_port = port
     return comp

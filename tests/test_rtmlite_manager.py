@@ -7,6 +7,7 @@ import pytest
 from rtctree.rtc import RTC, SDOPackage__POA
 
 import rtsupport
+from rh_lab import rtcconf
 from rtmlite import manager as mgr_mod, managerconfig, naming, orb as rtorb
 from rtmlite.manager import Manager
 from rtmlite.managerconfig import ConfigError, ManagerError
@@ -130,6 +131,25 @@ def test_orb_args(endpoints, expected):
     config.setProperty("corba.args", "-ORBclientCallTimeOutPeriod 10000")
     config.setProperty("corba.endpoints", endpoints)
     assert managerconfig.orb_args(config) == ["-ORBclientCallTimeOutPeriod", "10000"] + expected
+
+
+def test_the_shipped_rtc_conf_publishes_unix_where_openrtm_1_reads_it_too():
+    """OpenRTM 1.x makes each corba.endpoints entry ``giop:tcp:<entry>``; the shipped
+    rtc.conf's entries are thus host:port only, and its Unix-domain endpoint is in
+    corba.args, which every OpenRTM passes to omniORB as it is."""
+    config = managerconfig.load_config(["rtcd", "-f", os.path.join(rtsupport.REPO, "rtc.conf")])
+    entries = managerconfig.split_list(config.getProperty("corba.endpoints"))
+    assert entries and not any(entry.startswith("giop:") for entry in entries)
+    others, unix = managerconfig.split_unix_endpoints(managerconfig.orb_args(config))
+    assert unix == ["giop:unix:"]
+    assert others[-2:] == ["-ORBendPoint", "giop:tcp:127.0.0.1:"]
+
+
+def test_tcp_only_drops_the_unix_endpoints_and_keeps_the_rest():
+    args = '-ORBclientCallTimeOutPeriod 10000 -ORBendPoint giop:unix: ' \
+           '-ORBserverTransportRule "localhost unix,tcp" -ORBendPoint giop:unix:/tmp/x'
+    assert rtcconf.tcp_only(args) == \
+        "-ORBclientCallTimeOutPeriod 10000 -ORBserverTransportRule 'localhost unix,tcp'"
 
 
 def test_format_name_tokens(monkeypatch):

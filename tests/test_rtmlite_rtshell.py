@@ -9,6 +9,7 @@ import pytest
 
 import rtsupport
 from rh_lab import rtcconf
+from rtmlite.managerconfig import OPENRTM_CORBA_ARGS
 from rtsupport import rtshell, wait_until
 
 HOST = os.uname()[1]
@@ -305,10 +306,15 @@ def test_naming_service_started_late_and_restarted(tmp_path, processes):
         service.stop()
 
 
-def test_a_unix_endpoint_that_cannot_be_made_is_left_out(tmp_path, processes, naming_service):
-    """giop:unix: (the project's rtc.conf) with a socket directory omniORB cannot create:
-    a warning, and the component serves over TCP."""
-    conf = rtc_conf(tmp_path, naming_service, extra="corba.endpoints: 127.0.0.1:, giop:unix:\n")
+@pytest.mark.parametrize("unix_line", [
+    "corba.args: %s %s" % (OPENRTM_CORBA_ARGS, rtcconf.UNIX_ENDPOINT_ARGS),   # the project's
+    "corba.endpoints: 127.0.0.1:, giop:unix:",                                # the 2.x form
+])
+def test_a_unix_endpoint_that_cannot_be_made_is_left_out(tmp_path, processes, naming_service,
+                                                         unix_line):
+    """giop:unix: with a socket directory omniORB cannot create: a warning, and the
+    component serves over TCP."""
+    conf = rtc_conf(tmp_path, naming_service, extra=unix_line + "\n")
     env = dict(EMBEDDED, ORBunixTransportDirectory=str(tmp_path / "missing" / "omni"))
     proc = Watched(processes.start([sys.executable, "-m", "rtmlite.rtcd", "-f", conf], env=env))
     proc.wait_for("Probe0 registered as")
