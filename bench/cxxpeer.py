@@ -1,7 +1,7 @@
 """The C++ OpenRTM-aist peer (``bench/cxx``): where its build is, and its recordings.
 
 The peer (``bench/cxx/bench_peer.cpp``) is the same component as :mod:`bench.peer`, on
-OpenRTM-aist C++ 2.x, built by ``bench/cxx/build.sh`` against an OpenRTM installed by
+OpenRTM-aist C++ 1.2 or 2.x, built by ``bench/cxx/build.sh`` against an OpenRTM installed by
 the user (nothing of OpenRTM is in this repository). It is opt-in: ``python -m bench
 --peer cxx``; without a build the bench says how to make one.
 
@@ -37,7 +37,7 @@ def missing_reason():
     else:
         return None
     return ("the C++ OpenRTM-aist peer is not built (no executable %s): build it with "
-            "bench/cxx/build.sh [OPENRTM_PREFIX] against an OpenRTM-aist C++ 2.x "
+            "bench/cxx/build.sh [OPENRTM_PREFIX] against an OpenRTM-aist C++ 1.2 or 2.x "
             "installation (default prefix /opt/openrtm-cxx; docs/benchmarks.md)" % path)
 
 

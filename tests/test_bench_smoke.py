@@ -166,7 +166,7 @@ def test_every_case_with_the_cxx_peer(tmp_path, capsys):
     results = run(tmp_path, "--runtime", "embedded", "--peer", "cxx")
     assert results["errors"] == []
     assert results["settings"]["peer_kind"] == "cxx"
-    assert results["machine"]["cxx_peer"]["openrtm_version"].startswith("2.")
+    assert results["machine"]["cxx_peer"]["openrtm_version"].startswith(("1.2", "2."))
     check_runtime(results["runtimes"]["embedded"])
     floor = results["orb_floor"]["cxx"]
     assert floor["client_cpu_us_per_call"] > 0 and floor["server_cpu_us_per_call"] > 0
@@ -176,7 +176,8 @@ def test_every_case_with_the_cxx_peer(tmp_path, capsys):
     assert bare["cpu_pct"] > 0 and deadline["cpu_pct"] > 0
     check_floor_against_peer(results["orb_floor"], "cxx")
     printed = capsys.readouterr().out
-    assert "Peer: C++, OpenRTM-aist 2." in printed and "against C++" in printed
+    version = results["machine"]["cxx_peer"]["openrtm_version"]
+    assert "Peer: C++, OpenRTM-aist %s " % version in printed and "against C++" in printed
     assert "the puts made with a 100 ms deadline" in printed
 
 

@@ -1,4 +1,4 @@
-// The benchmark's live peer in C++ on OpenRTM-aist 2.x: the same component as
+// The benchmark's live peer in C++ on OpenRTM-aist (1.2 or 2.x): the same component as
 // bench/peer.py (RMRC and the RH unit on all four ports of RH_HandCtrlWrapper), for the
 // figures users see with C++ peers.
 //
@@ -45,7 +45,7 @@ const int64_t BASE = 1000;  // values per joint: digit / BASE
 int g_jointnum = 6;
 double g_width = 0.035;
 
-const char* const peer_spec[] = {
+const char* peer_spec[] = {  // not const: OpenRTM 1.x takes const char**
     "implementation_id", "BenchPeer",
     "type_name", "BenchPeer",
     "description", "benchmark peer of RH_HandCtrlWrapper (C++)",

@@ -1,16 +1,17 @@
 #!/bin/sh
 # Build the benchmark's C++ OpenRTM-aist peer (bench/cxx/bench_peer.cpp) and the C++
-# side of the put floor (bench/cxx/floor.cpp) against an OpenRTM-aist C++ 2.x that you
-# installed yourself; nothing of OpenRTM is in this repository.
+# side of the put floor (bench/cxx/floor.cpp) against an OpenRTM-aist C++ 1.2 or 2.x
+# that you installed yourself; nothing of OpenRTM is in this repository.
 #
 #   bench/cxx/build.sh [PREFIX]
 #
-# PREFIX: OpenRTM's install prefix (the directory with include/openrtm-2.x and lib/);
+# PREFIX: OpenRTM's install prefix (the directory with include/openrtm-X.Y and lib/);
 # default $OPENRTM_CXX_PREFIX, else /opt/openrtm-cxx. The compiler flags come from
-# OpenRTM's own pkg-config file (openrtm2.pc) there, so the peer uses the omniORB
-# that OpenRTM was built with. Output: bench/cxx/build/bench-peer-cxx and
-# bench-floor-cxx (with an rpath to PREFIX's libraries) and build-info.txt beside them. CXX overrides the compiler
-# (default: the one OpenRTM was built with, else c++).
+# OpenRTM's own pkg-config file there (2.x: openrtm2.pc, 1.2: openrtm-aist.pc), so the
+# peer uses the omniORB that OpenRTM was built with. Output:
+# bench/cxx/build/bench-peer-cxx and bench-floor-cxx (with an rpath to PREFIX's
+# libraries) and build-info.txt beside them. CXX overrides the compiler (default: the
+# one OpenRTM was built with, else c++).
 #
 # Then: python -m bench --peer cxx (docs/benchmarks.md).
 set -eu
@@ -21,40 +22,44 @@ if [ ! -d "$prefix" ]; then
     echo "build.sh: no OpenRTM-aist C++ installation at $prefix (give its prefix)" >&2
     exit 2
 fi
-# OpenRTM 2.x installs openrtm2.pc (older builds openrtm-aist.pc)
+# OpenRTM 2.x installs openrtm2.pc, 1.x openrtm-aist.pc
 pcfile=$(find "$prefix/lib" "$prefix/lib64" "$prefix/share" \( -name openrtm2.pc -o \
          -name openrtm-aist.pc \) 2>/dev/null | head -n 1)
 if [ -z "$pcfile" ]; then
-    echo "build.sh: $prefix has no openrtm2.pc (is it an OpenRTM-aist C++ 2.x install?)" >&2
+    echo "build.sh: $prefix has no openrtm2.pc or openrtm-aist.pc (is it an OpenRTM-aist C++ install?)" >&2
     exit 2
 fi
 PKG_CONFIG_PATH=$(dirname "$pcfile")
 export PKG_CONFIG_PATH
 pc=$(basename "$pcfile" .pc)
 version=$(pkg-config --modversion "$pc")
+# 1.2's headers declare dynamic exception specifications, which C++17 removed
 case "$version" in
-    2.*) ;;
-    *) echo "build.sh: OpenRTM-aist $version at $prefix; the peer needs 2.x" >&2; exit 2 ;;
+    2.*) std=c++17 rtm_libraries="-lRTC2" ;;
+    1.2.*) std=gnu++14 rtm_libraries="-lRTC -lcoil" ;;
+    *) echo "build.sh: OpenRTM-aist $version at $prefix; the peer needs 1.2 or 2.x" >&2; exit 2 ;;
 esac
 cxx=${CXX:-$(pkg-config --variable=rtm_cxx "$pc")}
 command -v "$cxx" >/dev/null 2>&1 || cxx=c++
-cflags=$(pkg-config --variable=rtm_cflags "$pc")
-# The libraries: OpenRTM's own (libRTC2, in the .pc's directory's parent) and the ORB's
-# as OpenRTM 2.1's .pc lists them; that list also holds CMake names (Threads::Threads,
+# OpenRTM's include directories as system ones: their headers' warnings (over a hundred
+# with 1.2) are not the peer's
+cflags=$(pkg-config --variable=rtm_cflags "$pc" | sed 's/\(^\| \)-I/\1-isystem /g')
+# The libraries: OpenRTM's own (in the .pc's directory's parent) and the ORB's and the
+# system's as the .pc lists them; 2.1's list also holds CMake names (Threads::Threads,
 # "dl;rt") and library names that 2.1 does not install (rtmCamera), so only the -L
 # options and the ORB's and system libraries are taken from it.
 libdir=$(dirname "$(dirname "$pcfile")")
-libs="-lRTC2"
+libs=$rtm_libraries
 for item in $(pkg-config --variable=rtm_libs "$pc" | tr ';' ' '); do
     case "$item" in
-        -L*|-lomni*|-lpthread|-ldl|-lrt) libs="$libs $item" ;;
+        -L*|-lomni*|-luuid|-lpthread|-ldl|-lrt) libs="$libs $item" ;;
     esac
 done
 
 mkdir -p "$here/build"
 for program in bench_peer:bench-peer-cxx floor:bench-floor-cxx; do
     # shellcheck disable=SC2086  # the flag lists are meant to split
-    "$cxx" -std=c++17 -O2 -Wall -Wextra -o "$here/build/${program#*:}" \
+    "$cxx" -std=$std -O2 -Wall -Wextra -o "$here/build/${program#*:}" \
         "$here/${program%%:*}.cpp" $cflags -L"$libdir" -Wl,-rpath,"$libdir" $libs -lpthread
 done
 {

@@ -10,7 +10,12 @@
 // duration, then with the puts, and prints "CPU_ALONE CPU_WITH_CALLS PUTS" (seconds);
 // --steady: the puts for the whole duration (a peer of `bench.floor both`).
 // Every endpoint is on 127.0.0.1 (and, with --unix, omniORB's Unix-domain transport).
+// OpenRTM::InPortCdr: DataPort_OpenRTM.idl in 2.x, DataPort.idl in 1.x
+#if __has_include(<rtm/idl/DataPort_OpenRTMSkel.h>)
 #include <rtm/idl/DataPort_OpenRTMSkel.h>
+#else
+#include <rtm/idl/DataPortSkel.h>
+#endif
 
 #include <cstdio>
 #include <cstdlib>
