@@ -42,6 +42,15 @@ def problem():
     return None
 
 
+@functools.cache
+def openrtm_version():
+    """The version of OpenRTM-aist-Python under the OpenRTM interpreter, e.g. (2, 1, 0)."""
+    result = subprocess.run([OPENRTM_PYTHON, "-c", "from OpenRTM_aist import version;"
+                             "print(version.openrtm_version)"], capture_output=True, text=True,
+                            timeout=60, check=True, env=env_for("openrtm"))
+    return tuple(int(part) for part in result.stdout.strip().split("."))
+
+
 def opt_in_marks():
     """The marks of an opt-in test module (its ``pytestmark``): ``openrtm``, and skipped
     with :func:`problem`'s reason when the OpenRTM interpreter cannot run the component."""
@@ -80,8 +89,11 @@ def wrapper_conf(tmp_path, naming, extra):
     """The wrapper's rtc.conf. It is named rtc.conf and the process starts in its directory:
     at interpreter exit OpenRTM-aist-Python 2.1.0 makes a new default Manager (a
     CorbaPort provider holder's __del__ calls Manager.instance()), which reads ./rtc.conf;
-    so that one also stays on 127.0.0.1."""
+    so that one also stays on 127.0.0.1. Its ORB arguments are the committed rtc.conf's:
+    OpenRTM 1.2's default has no call timeout, so a call to a stopped peer would never
+    return."""
     keys = rtcconf.loopback_keys(naming, "%h.host_cxt/%n.rtc")
+    keys["corba.args"] = rtcconf.read(os.path.join(rtsupport.REPO, "rtc.conf"))["corba.args"]
     keys.update({"manager.shutdown_auto": "NO",
                  "Manipulator.RH_HandCtrlWrapper.config_file": COMPONENT_CONF})
     keys.update(("Manipulator.RH_HandCtrlWrapper.conf.default.%s" % name, value)

@@ -8,7 +8,7 @@ import pytest
 import interface_probes as interfaces
 import mci_clients
 import rtsupport
-from openrtm_mixed import opt_in_marks, start_mixed, stop_mixed
+from openrtm_mixed import openrtm_version, opt_in_marks, start_mixed, stop_mixed
 from system_probes import RMRC, UNIT, WRAPPER
 
 pytestmark = opt_in_marks()
@@ -44,6 +44,11 @@ def test_all_interfaces_are_offered_on_openrtm(orb, active):
 def test_mci_clients_of_both_namings_on_openrtm(orb, naming_service, tmp_path, processes):
     """test_mci_clients_e2e.py's clients (rtmlite) against the wrapper on OpenRTM: OpenRTM's
     CorbaPort publishes both instance names, and its rtcon direction is the same."""
+    if openrtm_version() < (2,):
+        pytest.skip("OpenRTM-aist-Python %s: a profile call (rtdis walking the tree) while "
+                    "the plain client is held waits in PortBase.checkPorts for that client "
+                    "and drops its service connection; 2.x keeps it (docs/compatibility.md)"
+                    % ".".join(map(str, openrtm_version())))
     system = start_mixed(naming_service, tmp_path, processes,
                          overrides={UNIT: mci_clients.OVERRIDES[UNIT]},
                          clients=mci_clients.clients())
