@@ -76,6 +76,26 @@ rh_handctrlwrapper_spec = spec_list([
     "lang_type", "SCRIPT"])
 
 
+class PullConnectionWarning(OpenRTM_aist.ConnectorListener):
+    """Warns, naming the InPort, of a connector made with ``dataport.dataflow_type: pull``.
+    The component takes its inputs as they are pushed (``isNew``, as OpenRTM components
+    commonly do), and a pull connector never reports a sample to ``isNew``: nothing it
+    could deliver would be read, and the gripper would run on stale inputs in silence."""
+
+    # OpenRTM 2.x and rtmlite combine their listeners' statuses; 1.2 has none and ignores it
+    _NO_CHANGE = getattr(getattr(OpenRTM_aist, "ConnectorListenerStatus", None), "NO_CHANGE", None)
+
+    def __init__(self, port_name: str):
+        self._port_name = port_name
+
+    def __call__(self, info):
+        if info.properties.getProperty("dataflow_type").strip().lower() == "pull":
+            log.warning("%s: connector %s uses dataflow_type pull, which this component does "
+                        "not read: nothing will arrive through it (connect with push)",
+                        self._port_name, info.name)
+        return self._NO_CHANGE
+
+
 # --- the component ---------------------------------------------------------------------
 
 def _timed(length: int):
@@ -126,6 +146,9 @@ class RH_HandCtrlWrapper(OpenRTM_aist.DataFlowComponentBase):
             self.bindParameter(p.name, holder, p.default)
         self.addInPort("JointVel", self._jointvel_in)
         self.addInPort("ThPos", self._thpos_in)
+        for name, port in (("JointVel", self._jointvel_in), ("ThPos", self._thpos_in)):
+            port.addConnectorListener(OpenRTM_aist.ConnectorListenerType.ON_CONNECT,
+                                      PullConnectionWarning(name))
         self.addOutPort("Th", self._th_out)
         self.addOutPort("JointGripVel", self._jgv_out)
         self.addOutPort("GripperStatus", self._status_out)

@@ -199,6 +199,22 @@ def test_deactivation_leaves_zero_velocity_on_the_wire(orb, running):
         running.children[WRAPPER].output()
 
 
+@on_each_runtime()
+def test_a_pull_connection_to_an_input_is_warned_of_by_name(running):
+    """The inputs are read as they are pushed (isNew): a pull connector would never be
+    read, so connecting one is logged with the port and connector; the component keeps
+    running."""
+    system = running
+    ports = "%s:ThPos" % system.path_of(UNIT), "%s:ThPos" % system.path_of(WRAPPER)
+    rtsupport.rtshell("rtdis", *ports)                 # one connector between two ports
+    rtsupport.rtshell("rtcon", *ports, "-n", "pulled", "-p", "dataport.dataflow_type=pull")
+    log = system.children[WRAPPER]
+    rtsupport.wait_until(lambda: "ThPos: connector pulled uses dataflow_type pull"
+                         in log.output(), what="the warning")
+    assert "JointVel: connector" not in log.output()        # push connectors: no warning
+    assert rtsupport.rtshell("rtls", "-l", system.path_of(WRAPPER)).stdout.startswith("Active")
+
+
 # ---- bad input ---------------------------------------------------------------------
 
 @pytest.fixture
