@@ -342,7 +342,11 @@ int main(int argc, char** argv)
       std::fprintf(stderr, "bench-peer-cxx: no recordings written to %s\n", out_path);
       status = 1;
     }
+#if RTM_MAJOR_VERSION >= 2
   manager->terminate();
   manager->join();
+#else
+  manager->shutdown();  // 1.2's terminate() and join() never returned here
+#endif
   return status;
 }

@@ -1,0 +1,109 @@
+"""Opt-in: the component (rtmlite) with the bench's C++ OpenRTM-aist peer (bench/cxx, built
+by hand against an OpenRTM-aist C++ 1.2 or 2.x) on its four data ports, wired by rtcon with
+each subscription type a user can choose, and a pull connection refused in words.
+
+The peer plays RMRC and the RH unit (ThPos and JointVel out, Th and JointGripVel in) and
+records every sample it receives with the sequence number the component carried back
+(bench/cxxpeer.py). Skipped, with the reason, when the peer is not built."""
+import os
+import signal
+import time
+
+import pytest
+
+import rtsupport
+from bench import cxxpeer
+from rh_lab import rtcconf
+
+pytestmark = pytest.mark.skipif(cxxpeer.missing_reason() is not None,
+                                reason=str(cxxpeer.missing_reason()))
+
+CONTEXT = "cxx_interop.host_cxt"
+RUN_S = 3.0
+
+
+def _conf(directory, naming, name, component):
+    """The committed rtc.conf for one process: this naming service and context, the
+    component's configuration file by absolute path, no module loading."""
+    keys = rtcconf.read(os.path.join(rtsupport.REPO, "rtc.conf"))
+    for key in [k for k in keys if k.startswith("manager.")
+                or (not component and k.endswith(".config_file"))]:
+        del keys[key]
+    keys.update({"corba.nameservers": naming, "naming.formats": CONTEXT + "/%n.rtc"})
+    if component:
+        keys["Manipulator.RH_HandCtrlWrapper.config_file"] = os.path.join(
+            rtsupport.REPO, "RH_HandCtrlWrapper.conf")
+    return rtcconf.write(os.path.join(str(directory), name), keys)
+
+
+@pytest.fixture
+def pair(tmp_path, naming_service, processes):
+    """The component and the C++ peer, registered, not connected: (paths, component
+    process, peer process, the peer's recordings file)."""
+    naming = naming_service.address
+    wrapper = processes.start([os.path.join(rtsupport.BIN, "python"),
+                               os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.py"), "-f",
+                               _conf(tmp_path, naming, "comp.conf", True)],
+                              env=rtsupport.child_env(RH_RTM_RUNTIME="embedded"), name="wrapper")
+    out = str(tmp_path / "recordings.bin")
+    peer = processes.start(cxxpeer.argv(_conf(tmp_path, naming, "peer.conf", False), out, 6),
+                           cwd=str(tmp_path), name="cxx-peer")
+    root = "/%s/%s/" % (naming, CONTEXT)
+    paths = {"W": root + "RH_HandCtrlWrapper0.rtc", "P": root + "BenchPeer0.rtc"}
+    for path in paths.values():
+        rtsupport.wait_until(lambda p=path: rtsupport.rtshell("rtls", p, check=False).returncode
+                             == 0 or not (wrapper.alive() and peer.alive()), 30, interval=0.2,
+                             what="%s in the naming service" % path)
+    assert wrapper.alive() and peer.alive(), (wrapper.output(), peer.output())
+    return paths, wrapper, peer, out
+
+
+def _run(pair):
+    """Both active for RUN_S, then the peer's recordings."""
+    paths, _, peer, out = pair
+    rtsupport.rtshell("rtact", paths["W"], paths["P"])
+    time.sleep(RUN_S)
+    rtsupport.rtshell("rtdeact", paths["W"], paths["P"])
+    peer.popen.send_signal(signal.SIGTERM)          # it writes its recordings, then exits
+    rtsupport.wait_until(lambda: os.path.exists(out), 30, what="the peer's recordings")
+    return cxxpeer.load(out)
+
+
+def _connect(paths, inputs, outputs):
+    """rtcon's four connectors, with ``inputs``' options into the component, ``outputs``'
+    out of it."""
+    for src, port, dst, options in [("P", "ThPos", "W", inputs), ("P", "JointVel", "W", inputs),
+                                    ("W", "Th", "P", outputs), ("W", "JointGripVel", "P", outputs)]:
+        rtsupport.rtshell("rtcon", "%s:%s" % (paths[src], port), "%s:%s" % (paths[dst], port),
+                          *options)
+
+
+@pytest.mark.parametrize("subscription", ["flush", "new", "periodic"])
+def test_every_subscription_carries_both_ways(pair, subscription):
+    """ThPos comes back as Th and JointVel inside JointGripVel, with the peer's sequence
+    numbers, on connectors as rtcon makes them (periodic needs a push_rate for C++)."""
+    options = ["-p", "dataport.subscription_type=" + subscription]
+    if subscription == "periodic":
+        options += ["-p", "dataport.publisher.push_rate=1000"]
+    _connect(pair[0], options, options)
+    rec = _run(pair)
+    assert list(rec["bad"]) == [0, 0]
+    sent = set(rec["sent_seq"].tolist())
+    for name in ("th_seq", "jgv_seq"):
+        carried = set(rec[name].tolist()) - {0}     # 0: a cycle before the first sample
+        assert len(carried) > RUN_S * 1000 * 0.5, (name, len(carried))
+        assert carried <= sent, name
+
+
+def test_a_pull_connection_from_the_peer_is_warned_of(pair):
+    """The C++ peer's OutPorts pulled from: the component names both connectors in a
+    warning, keeps running, and its outputs carry no sample of the peer's."""
+    paths, wrapper, _, _ = pair
+    _connect(paths, ["-p", "dataport.dataflow_type=pull"], [])
+    rtsupport.wait_until(lambda: all(
+        "%s: connector %s%s uses dataflow_type pull" % (port, port, port) in wrapper.output()
+        for port in ("ThPos", "JointVel")), what="the two warnings")
+    rec = _run(pair)
+    assert len(rec["th_seq"]) == 0                  # Th is ThPos's angles: nothing came
+    assert len(rec["jgv_seq"]) > 0 and set(rec["jgv_seq"].tolist()) == {0}
+    assert wrapper.alive()
