@@ -1,6 +1,6 @@
 """Opt-in: the component (rtmlite) with the bench's C++ OpenRTM-aist peer (bench/cxx, built
 by hand against an OpenRTM-aist C++ 1.2 or 2.x) on its four data ports, wired by rtcon with
-each subscription type a user can choose, and a pull connection refused in words.
+each subscription type a user can choose, and a pull connection warned of.
 
 The peer plays RMRC and the RH unit (ThPos and JointVel out, Th and JointGripVel in) and
 records every sample it receives with the sequence number the component carried back
@@ -12,43 +12,28 @@ import time
 import pytest
 
 import rtsupport
-from bench import cxxpeer
-from rh_lab import rtcconf
+from bench import cxxpeer, procs
 
 pytestmark = pytest.mark.skipif(cxxpeer.missing_reason() is not None,
                                 reason=str(cxxpeer.missing_reason()))
 
-CONTEXT = "cxx_interop.host_cxt"
 RUN_S = 3.0
-
-
-def _conf(directory, naming, name, component):
-    """The committed rtc.conf for one process: this naming service and context, the
-    component's configuration file by absolute path, no module loading."""
-    keys = rtcconf.read(os.path.join(rtsupport.REPO, "rtc.conf"))
-    for key in [k for k in keys if k.startswith("manager.")
-                or (not component and k.endswith(".config_file"))]:
-        del keys[key]
-    keys.update({"corba.nameservers": naming, "naming.formats": CONTEXT + "/%n.rtc"})
-    if component:
-        keys["Manipulator.RH_HandCtrlWrapper.config_file"] = os.path.join(
-            rtsupport.REPO, "RH_HandCtrlWrapper.conf")
-    return rtcconf.write(os.path.join(str(directory), name), keys)
 
 
 @pytest.fixture
 def pair(tmp_path, naming_service, processes):
-    """The component and the C++ peer, registered, not connected: (paths, component
-    process, peer process, the peer's recordings file)."""
+    """The component and the C++ peer with the committed rtc.conf as the bench writes it,
+    registered, not connected: (paths, component process, peer process, the peer's
+    recordings file)."""
     naming = naming_service.address
+    conf = procs.write_rtc_conf(str(tmp_path / "comp.conf"), naming, 1000.0)
     wrapper = processes.start([os.path.join(rtsupport.BIN, "python"),
-                               os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.py"), "-f",
-                               _conf(tmp_path, naming, "comp.conf", True)],
+                               os.path.join(rtsupport.REPO, "RH_HandCtrlWrapper.py"), "-f", conf],
                               env=rtsupport.child_env(RH_RTM_RUNTIME="embedded"), name="wrapper")
     out = str(tmp_path / "recordings.bin")
-    peer = processes.start(cxxpeer.argv(_conf(tmp_path, naming, "peer.conf", False), out, 6),
-                           cwd=str(tmp_path), name="cxx-peer")
-    root = "/%s/%s/" % (naming, CONTEXT)
+    conf = procs.write_rtc_conf(str(tmp_path / "peer.conf"), naming, 1000.0, component=False)
+    peer = processes.start(cxxpeer.argv(conf, out, 6), cwd=str(tmp_path), name="cxx-peer")
+    root = "/%s/" % naming
     paths = {"W": root + "RH_HandCtrlWrapper0.rtc", "P": root + "BenchPeer0.rtc"}
     for path in paths.values():
         rtsupport.wait_until(lambda p=path: rtsupport.rtshell("rtls", p, check=False).returncode
