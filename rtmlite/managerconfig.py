@@ -19,7 +19,9 @@ log = logging.getLogger(__name__)
 RTMLITE_VERSION = "0.1.0"
 OPENRTM_VERSION = "2.1.0"   # the OpenRTM release whose behaviour this runtime follows
 
+# OpenRTM 2.x's corba.args: every call bounded at 10 s, no idle-connection scan (1.x: none)
 OPENRTM_CORBA_ARGS = "-ORBclientCallTimeOutPeriod 10000 -ORBinConScanPeriod 0"
+
 # OpenRTM's defaults (DefaultConfiguration.py) for the keys this runtime reads or reports.
 DEFAULT_CONFIG = [
     ("config.version", OPENRTM_VERSION),
