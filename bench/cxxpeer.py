@@ -1,11 +1,16 @@
-"""The C++ OpenRTM-aist peer (``bench/cxx``): where its build is, and its recordings.
+"""The C++ OpenRTM-aist programs (``bench/cxx``): where their build is, and the peer's
+recordings.
 
 The peer (``bench/cxx/bench_peer.cpp``) is the same component as :mod:`bench.peer`, on
 OpenRTM-aist C++ 1.2 or 2.x, built by ``bench/cxx/build.sh`` against an OpenRTM installed by
 the user (nothing of OpenRTM is in this repository). It is opt-in: ``python -m bench
 --peer cxx``; without a build the bench says how to make one.
 
-``RH_BENCH_CXX_PEER`` names another build of the executable.
+Beside the peer are the C++ side of the put floor and a C++ consumer of com_tool_ctrl
+(``bench/cxx/tool_client.cpp``, for tests/test_cxx_service_client.py).
+
+``RH_BENCH_CXX_PEER`` names another build of the peer's executable; the other programs
+are looked for beside it.
 """
 import os
 
@@ -29,9 +34,16 @@ def floor_executable():
     return os.path.join(os.path.dirname(executable()), "bench-floor-cxx")
 
 
-def missing_reason():
-    """Why the C++ peer cannot run (a sentence for the user), or None when it can."""
-    for path in (executable(), floor_executable()):
+def tool_client_executable():
+    """bench/cxx/tool_client.cpp's executable (a C++ consumer of com_tool_ctrl, for the
+    interop tests), beside the peer's."""
+    return os.path.join(os.path.dirname(executable()), "bench-tool-client-cxx")
+
+
+def missing_reason(*programs):
+    """Why the C++ programs (default: the peer and the floor's side) cannot run (a
+    sentence for the user), or None when they can."""
+    for path in programs or (executable(), floor_executable()):
         if not (os.path.isfile(path) and os.access(path, os.X_OK)):
             break
     else:

@@ -95,9 +95,11 @@ def rtshell(command, *args, timeout=60, check=True, env=None, cwd=None):
 
 class Process:
     """A child process in its own session (process group), output to ``log_path`` (a
-    temporary file by default; ``append``: after what is there), stopped by its PID."""
+    temporary file by default; ``append``: after what is there), stopped by its PID.
+    ``stdin``: subprocess.PIPE to write to it (``popen.stdin``); nothing by default."""
 
-    def __init__(self, argv, env=None, cwd=None, name="proc", log_path=None, append=False):
+    def __init__(self, argv, env=None, cwd=None, name="proc", log_path=None, append=False,
+                 stdin=subprocess.DEVNULL):
         self.argv, self.env, self.cwd = list(argv), env, cwd
         if log_path is None:
             with tempfile.NamedTemporaryFile(prefix=name + "-", suffix=".log",
@@ -106,7 +108,7 @@ class Process:
         self.log_path = log_path
         self._log = open(log_path, "ab" if append else "wb")
         self.popen = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
-                                      stdin=subprocess.DEVNULL, env=env, cwd=cwd,
+                                      stdin=stdin, env=env, cwd=cwd,
                                       start_new_session=True)
 
     @property
@@ -135,7 +137,7 @@ class Process:
             except ProcessLookupError:
                 pass
             self.popen.wait()
-        self._log.close()
+        self._close_files()
 
     def stop(self, sig=signal.SIGTERM, timeout=10.0):
         """``sig`` to our process group, SIGKILL if it lingers; the exit status."""
@@ -150,8 +152,16 @@ class Process:
                 except ProcessLookupError:
                     pass
                 self.popen.wait(timeout)
-        self._log.close()
+        self._close_files()
         return self.popen.returncode
+
+    def _close_files(self):
+        self._log.close()
+        if self.popen.stdin is not None:
+            try:
+                self.popen.stdin.close()
+            except BrokenPipeError:     # buffered input the ended process never read
+                pass
 
 
 class Processes:

@@ -26,8 +26,9 @@
 #include <rtm/DataOutPort.h>
 #include <rtm/Manager.h>
 
+#include "standalone_component.h"
+
 #include <cmath>
-#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -45,19 +46,8 @@ const int64_t BASE = 1000;  // values per joint: digit / BASE
 int g_jointnum = 6;
 double g_width = 0.035;
 
-const char* peer_spec[] = {  // not const: OpenRTM 1.x takes const char**
-    "implementation_id", "BenchPeer",
-    "type_name", "BenchPeer",
-    "description", "benchmark peer of RH_HandCtrlWrapper (C++)",
-    "version", "1.0.0",
-    "vendor", "RH_HandCtrlWrapper project",
-    "category", "bench",
-    "activity_type", "PERIODIC",
-    "kind", "DataFlowComponent",
-    "max_instance", "1",
-    "language", "C++",
-    "lang_type", "compile",
-    ""};
+const standalone::Spec peer_spec{"BenchPeer", "benchmark peer of RH_HandCtrlWrapper (C++)",
+                                 "bench"};
 
 int64_t clock_ns(clockid_t clock)
 {
@@ -246,29 +236,6 @@ private:
 
 namespace
 {
-BenchPeer* g_peer = nullptr;
-
-RTC::RtcBase* create_peer(RTC::Manager* manager)
-{
-  g_peer = new BenchPeer(manager);
-  return g_peer;
-}
-
-void delete_peer(RTC::RtcBase* rtc)
-{
-  delete rtc;
-}
-
-void module_init(RTC::Manager* manager)
-{
-  coil::Properties profile(peer_spec);
-  manager->registerFactory(profile, create_peer, delete_peer);
-  if (manager->createComponent("BenchPeer") == nullptr)
-    {
-      std::fprintf(stderr, "bench-peer-cxx: could not create the component\n");
-    }
-}
-
 int usage(const char* why)
 {
   std::fprintf(stderr, "bench-peer-cxx: %s\nusage: bench-peer-cxx --out FILE [--jointnum N] "
@@ -321,32 +288,14 @@ int main(int argc, char** argv)
     {
       return usage("--out is required");
     }
-  // Every thread OpenRTM and omniORB start inherits this mask: the signals reach sigwait.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGTERM);
-  sigaddset(&stop_signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-
-  rtm_argv.push_back(nullptr);
-  RTC::Manager* manager = RTC::Manager::init(static_cast<int>(rtm_argv.size() - 1),
-                                             rtm_argv.data());
-  manager->setModuleInitProc(module_init);
-  manager->activateManager();
-  manager->runManager(true);
-  int signum = 0;
-  sigwait(&stop_signals, &signum);
-  int status = 0;
-  if (g_peer == nullptr || !g_peer->save(out_path))
-    {
-      std::fprintf(stderr, "bench-peer-cxx: no recordings written to %s\n", out_path);
-      status = 1;
-    }
-#if RTM_MAJOR_VERSION >= 2
-  manager->terminate();
-  manager->join();
-#else
-  manager->shutdown();  // 1.2's terminate() and join() never returned here
-#endif
-  return status;
+  return standalone::run<BenchPeer>(
+      rtm_argv, peer_spec, [](BenchPeer& /*peer*/) {},
+      [out_path](BenchPeer& peer) {
+        if (peer.save(out_path))
+          {
+            return 0;
+          }
+        std::fprintf(stderr, "bench-peer-cxx: no recordings written to %s\n", out_path);
+        return 1;
+      });
 }

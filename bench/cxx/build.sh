@@ -1,6 +1,7 @@
 #!/bin/sh
-# Build the benchmark's C++ OpenRTM-aist peer (bench/cxx/bench_peer.cpp) and the C++
-# side of the put floor (bench/cxx/floor.cpp) against an OpenRTM-aist C++ 1.2 or 2.x
+# Build the benchmark's C++ OpenRTM-aist peer (bench/cxx/bench_peer.cpp), the C++
+# side of the put floor (bench/cxx/floor.cpp) and a C++ consumer of com_tool_ctrl for
+# the interop tests (bench/cxx/tool_client.cpp) against an OpenRTM-aist C++ 1.2 or 2.x
 # that you installed yourself; nothing of OpenRTM is in this repository.
 #
 #   bench/cxx/build.sh [PREFIX]
@@ -9,9 +10,9 @@
 # default $OPENRTM_CXX_PREFIX, else /opt/openrtm-cxx. The compiler flags come from
 # OpenRTM's own pkg-config file there (2.x: openrtm2.pc, 1.2: openrtm-aist.pc), so the
 # peer uses the omniORB that OpenRTM was built with. Output:
-# bench/cxx/build/bench-peer-cxx and bench-floor-cxx (with an rpath to PREFIX's
-# libraries) and build-info.txt beside them. CXX overrides the compiler (default: the
-# one OpenRTM was built with, else c++).
+# bench/cxx/build/bench-peer-cxx, bench-floor-cxx and bench-tool-client-cxx (with an
+# rpath to PREFIX's libraries), the client's stubs in idl/ and build-info.txt beside
+# them. CXX overrides the compiler (default: the one OpenRTM was built with, else c++).
 #
 # Then: python -m bench --peer cxx (docs/benchmarks.md).
 set -eu
@@ -56,11 +57,19 @@ for item in $(pkg-config --variable=rtm_libs "$pc" | tr ';' ' '); do
     esac
 done
 
-mkdir -p "$here/build"
-for program in bench_peer:bench-peer-cxx floor:bench-floor-cxx; do
-    # shellcheck disable=SC2086  # the flag lists are meant to split
-    "$cxx" -std=$std -O2 -Wall -Wextra -o "$here/build/${program#*:}" \
-        "$here/${program%%:*}.cpp" $cflags -L"$libdir" -Wl,-rpath,"$libdir" $libs -lpthread
+# The client's com_tool_ctrl stubs, by the omniidl of the ORB OpenRTM was built with (its
+# stubs must match that library's version; a Python environment may hold another omniidl)
+omniidl=$(pkg-config --variable=prefix omniORB4 2>/dev/null || true)/bin/omniidl
+[ -x "$omniidl" ] || omniidl=$(pkg-config --variable=rtm_idlc "$pc")
+mkdir -p "$here/build/idl"
+"$omniidl" -bcxx -C"$here/build/idl" "$here/../../idl/ComToolCtrl.idl"
+
+for program in bench_peer:bench-peer-cxx floor:bench-floor-cxx tool_client:bench-tool-client-cxx; do
+    sources="$here/${program%%:*}.cpp"
+    [ "${program%%:*}" = tool_client ] && sources="$sources $here/build/idl/ComToolCtrlSK.cc"
+    # shellcheck disable=SC2086  # the flag and source lists are meant to split
+    "$cxx" -std=$std -O2 -Wall -Wextra -o "$here/build/${program#*:}" $sources \
+        -I"$here/build/idl" $cflags -L"$libdir" -Wl,-rpath,"$libdir" $libs -lpthread
 done
 {
     echo "openrtm_version=$version"
@@ -68,4 +77,4 @@ done
     echo "orb=$(pkg-config --variable=rtm_orb "$pc")"
     echo "compiler=$("$cxx" --version | head -n 1)"
 } > "$here/build/build-info.txt"
-echo "built $here/build/bench-peer-cxx and bench-floor-cxx (OpenRTM-aist $version at $prefix)"
+echo "built bench-peer-cxx, bench-floor-cxx and bench-tool-client-cxx in $here/build (OpenRTM-aist $version at $prefix)"
