@@ -23,7 +23,7 @@ import CosNaming
 from omniORB import CORBA
 from rtctree.rtc import RTC, SDOPackage
 
-from rtmlite import affinity, naming, orb as _orb, portbase
+from rtmlite import affinity, ior, naming, orb as _orb, portbase
 from rtmlite.managerconfig import (
     INHERITED_KEYS,
     LOG_LEVELS,
@@ -32,6 +32,7 @@ from rtmlite.managerconfig import (
     ConfigError,
     ManagerError,
     client_call_timeout,
+    listening_endpoints,
     load_config,
     orb_args,
     split_list,
@@ -343,6 +344,7 @@ class Manager:
         except Exception:
             self._remove_log_handlers()
             raise
+        self._publish_endpoints()
         portbase.end_shutdown()
         portbase.set_peer_call_timeout(client_call_timeout(self._config) or 10.0)
         self._update_interval = (float(self._config.getProperty("naming.update.interval"))
@@ -571,6 +573,20 @@ class Manager:
                              "supported subset is listed in rtmlite/README.md)" % name)
 
     # ---- internals ------------------------------------------------------------
+    def _publish_endpoints(self):
+        """The addresses the ORB listens on, as OpenRTM publishes them (the configured
+        ``127.0.0.1:`` names no port), read from a reference the root POA makes."""
+        ref = _orb.poa().create_reference("IDL:omg.org/CORBA/Object:1.0")
+        try:
+            addresses = ior.tcp_addresses(self._orb.object_to_string(ref))
+        except ValueError as err:   # a form this reader does not know: only the key loses
+            log.warning("cannot read the ORB's addresses from its object reference (%s); "
+                        "corba.endpoints stays %r", err,
+                        self._config.getProperty("corba.endpoints"))
+            return
+        for key, value in listening_endpoints(addresses).items():
+            self._config.setProperty(key, value)
+
     def _component_properties(self, factory, comp_conf, name, slot):
         """Manager.py createComponent + configureComponent: spec <- inherited manager keys <-
         createComponent args <- type config file <- inline type keys <- instance config file

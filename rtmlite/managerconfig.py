@@ -6,6 +6,7 @@ Pure: it reads files and the environment, and starts nothing; :mod:`rtmlite.mana
 acts on what it returns.
 """
 import getopt
+import ipaddress
 import logging
 import os
 import shlex
@@ -57,7 +58,8 @@ DEFAULT_CONFIG = [
 # Manager keys every component inherits (Manager.py createComponent, inherit_prop).
 INHERITED_KEYS = [
     "config.version", "openrtm.name", "openrtm.version", "os.name", "os.release", "os.version",
-    "os.arch", "os.hostname", "corba.endpoints", "corba.id", "exec_cxt.periodic.type",
+    "os.arch", "os.hostname", "corba.endpoints", "corba.endpoints_ipv4",
+    "corba.endpoints_ipv6", "corba.id", "exec_cxt.periodic.type",
     "exec_cxt.periodic.rate", "exec_cxt.sync_transition", "exec_cxt.transition_timeout",
     "exec_cxt.periodic.max_catchup", "exec_cxt.periodic.priority", "exec_cxt.periodic.policy",
     "exec_cxt.cpu_affinity", "logger.enable", "logger.log_level", "naming.enable", "naming.type",
@@ -285,3 +287,25 @@ def orb_args(config):
         else:
             args += ["-ORBendPoint", "giop:tcp:" + endpoint]
     return args
+
+
+def listening_endpoints(addresses):
+    """OpenRTM's ``corba.endpoints``, ``corba.endpoints_ipv4`` and ``corba.endpoints_ipv6``
+    once the ORB listens, from the (host, port) addresses its object references carry:
+    "host:port" lists, comma-separated, in the reference's order. Host names are left
+    out, as OpenRTM lists addresses only; with no address left, ``corba.endpoints`` is
+    not among the keys (the configured value stays)."""
+    found = {4: [], 6: [], "all": []}
+    for host, port in addresses:
+        try:
+            version = ipaddress.ip_address(host).version
+        except ValueError:
+            continue
+        endpoint = "%s:%d" % (host, port)
+        found[version].append(endpoint)
+        found["all"].append(endpoint)
+    keys = {"corba.endpoints_ipv4": ", ".join(found[4]),
+            "corba.endpoints_ipv6": ", ".join(found[6])}
+    if found["all"]:
+        keys["corba.endpoints"] = ", ".join(found["all"])
+    return keys

@@ -302,6 +302,13 @@ def test_committed_rtc_conf_starts_an_inactive_component(orb, naming_service, pr
     for port in ("JointVel", "ThPos", "Th", "JointGripVel", "GripperStatus", "ComRHHandWrap"):
         assert port in cat
     assert "Instance name  com_tool_ctrl" in cat and "Type name      com_tool_ctrl" in cat
+    # as OpenRTM, the address the ORB listens on in place of rtc.conf's "127.0.0.1:"
+    extra = dict(line.split(None, 1) for line in
+                 rtsupport.rtshell("rtcat", "-ll", path).stdout.splitlines()
+                 if line.strip().startswith("corba.endpoints"))
+    host, port = extra["corba.endpoints"].strip().rsplit(":", 1)
+    assert host == "127.0.0.1" and rtsupport.port_open(int(port))
+    assert extra["corba.endpoints_ipv4"] == extra["corba.endpoints"]
     conf = rtsupport.rtshell("rtconf", path, "-l", "list").stdout
     assert "max_width" in conf and "0.07" in conf and "jointnum" in conf
     rtsupport.rtshell("rtexit", path)

@@ -2,13 +2,14 @@
 instance naming, configuration-file precedence, registration at a real omniNames."""
 import logging
 import os
+import struct
 
 import pytest
 from rtctree.rtc import RTC, SDOPackage__POA
 
 import rtsupport
 from rh_lab import rtcconf
-from rtmlite import manager as mgr_mod, managerconfig, naming, orb as rtorb
+from rtmlite import ior, manager as mgr_mod, managerconfig, naming, orb as rtorb
 from rtmlite.manager import Manager
 from rtmlite.managerconfig import ConfigError, ManagerError
 from rtmlite.properties import Properties
@@ -150,6 +151,68 @@ def test_tcp_only_drops_the_unix_endpoints_and_keeps_the_rest():
            '-ORBserverTransportRule "localhost unix,tcp" -ORBendPoint giop:unix:/tmp/x'
     assert rtcconf.tcp_only(args) == \
         "-ORBclientCallTimeOutPeriod 10000 -ORBserverTransportRule 'localhost unix,tcp'"
+
+
+class _BigEndianEncapsulation:
+    """A CDR encapsulation written by the CORBA spec's rules (the test's own encoder)."""
+
+    def __init__(self):
+        self.data = b"\0"                  # the byte-order octet: big-endian
+
+    def _put(self, fmt, value):
+        size = struct.calcsize(fmt)
+        self.data += b"\0" * (-len(self.data) % size) + struct.pack(">" + fmt, value)
+        return self
+
+    def octets(self, value):
+        self._put("I", len(value)).data += value
+        return self
+
+    def string(self, text):
+        return self.octets(text.encode() + b"\0")
+
+    def ushort(self, value):
+        return self._put("H", value)
+
+    def ulong(self, value):
+        return self._put("I", value)
+
+
+def _big_endian_ior():
+    """An IOR with an IIOP 1.2 profile at 198.18.0.7:2809 with an alternate address
+    198.18.0.8:2810 and another component, then a profile of another protocol (tag 1)
+    whose body looks like an address."""
+    E = _BigEndianEncapsulation
+    alternate = E().string("198.18.0.8").ushort(2810).data
+    body = E()
+    body.data += bytes([1, 2])
+    body.string("198.18.0.7").ushort(2809).octets(b"key").ulong(2)
+    body.ulong(3).octets(alternate).ulong(0x41545402).octets(E().string("/tmp/x").data)
+    other = E().string("198.18.0.9").ushort(1).data
+    reference = E().string("IDL:omg.org/CORBA/Object:1.0").ulong(2)
+    reference.ulong(0).octets(body.data).ulong(1).octets(other)
+    return "IOR:" + reference.data.hex()
+
+
+def test_tcp_addresses_of_a_big_endian_ior_with_an_alternate_address():
+    assert ior.tcp_addresses(_big_endian_ior()) == [("198.18.0.7", 2809), ("198.18.0.8", 2810)]
+
+
+def test_tcp_addresses_of_what_is_not_an_ior_is_a_value_error():
+    cut = _big_endian_ior()[:-20]
+    for text in ("corbaloc:iiop:127.0.0.1:2809/NameService", "IOR:", "IOR:zz", cut):
+        with pytest.raises(ValueError):
+            ior.tcp_addresses(text)
+
+
+def test_listening_endpoints_lists_addresses_in_order_and_leaves_host_names_out():
+    keys = managerconfig.listening_endpoints([("127.0.0.1", 2809), ("box.example", 1),
+                                              ("::1", 2810), ("127.0.0.2", 2811)])
+    assert keys == {"corba.endpoints": "127.0.0.1:2809, ::1:2810, 127.0.0.2:2811",
+                    "corba.endpoints_ipv4": "127.0.0.1:2809, 127.0.0.2:2811",
+                    "corba.endpoints_ipv6": "::1:2810"}
+    assert managerconfig.listening_endpoints([("box.example", 1)]) == \
+        {"corba.endpoints_ipv4": "", "corba.endpoints_ipv6": ""}
 
 
 def test_format_name_tokens(monkeypatch):
@@ -325,6 +388,31 @@ def test_instance_names_lowest_free_slot_and_registration(manager_factory, fresh
     assert named.name == "Special"
     assert manager.createComponent("Fake?instance_name=Special") is named
     assert sorted(c.name for c in manager.getComponents()) == ["Fake0", "Fake1", "Special"]
+
+
+def test_components_inherit_the_endpoints_the_orb_listens_on(manager_factory):
+    """The configured ``127.0.0.1:`` names no port; OpenRTM publishes the port chosen."""
+    manager = manager_factory()
+    props = manager.createComponent("Fake").props
+    endpoints = props.getProperty("corba.endpoints")
+    host, port = endpoints.rsplit(":", 1)
+    assert host == "127.0.0.1" and rtsupport.port_open(int(port))
+    assert props.getProperty("corba.endpoints_ipv4") == endpoints
+    assert props.findNode("corba.endpoints_ipv6") is None      # empty values are not inherited
+    reference = rtorb.orb().object_to_string(rtorb.poa().create_reference("IDL:Fake:1.0"))
+    assert ior.tcp_addresses(reference) == [(host, int(port))]
+
+
+def test_an_object_reference_the_reader_cannot_read_leaves_the_configured_endpoints(
+        manager_factory, monkeypatch, caplog):
+    def unreadable(text):
+        raise ValueError("a profile of an unknown form")
+    monkeypatch.setattr(ior, "tcp_addresses", unreadable)
+    with caplog.at_level(logging.WARNING, logger="rtmlite.manager"):
+        props = manager_factory().createComponent("Fake").props
+    assert props.getProperty("corba.endpoints") == "127.0.0.1:"
+    assert ("cannot read the ORB's addresses from its object reference (a profile of an "
+            "unknown form); corba.endpoints stays '127.0.0.1:'") in caplog.text
 
 
 def test_several_formats_and_nameservers(tmp_path, manager_factory, fresh_naming_service):
