@@ -48,9 +48,9 @@ def missing_reason(*programs):
             break
     else:
         return None
-    return ("the C++ OpenRTM-aist peer is not built (no executable %s): build it with "
-            "bench/cxx/build.sh [OPENRTM_PREFIX] against an OpenRTM-aist C++ 1.2 or 2.x "
-            "installation (default prefix /opt/openrtm-cxx; docs/benchmarks.md)" % path)
+    return ("bench/cxx's C++ OpenRTM-aist programs are not built (no executable %s): build "
+            "them with bench/cxx/build.sh [OPENRTM_PREFIX] against an OpenRTM-aist C++ 1.2 "
+            "or 2.x installation (default prefix /opt/openrtm-cxx; docs/benchmarks.md)" % path)
 
 
 def describe():
