@@ -117,33 +117,40 @@ def test_while_the_component_is_inactive_calls_fail_then_work_again(system, proc
     assert client.call("get_mode") == M.STANDBY             # the refused close did not run
 
 
-def rtse_connect(orb, system, properties):
-    """Connect the client's port to the component's as RTSystemEditor's service dialog
-    does (from the client's port; the code and the connector id)."""
+def rtse_connect(orb, system, properties, first=CLIENT):
+    """Connect the client's port and the component's as RTSystemEditor's service dialog
+    does, from the port of ``first`` (where the user began to draw); the code, the
+    connector id and the two ports, ``first``'s first."""
     naming = Naming(orb, system.naming)
-    ports = [find_port(naming.find_component(name)[1], PORT) for name in (CLIENT, WRAPPER)]
+    order = (CLIENT, WRAPPER) if first == CLIENT else (WRAPPER, CLIENT)
+    ports = [find_port(naming.find_component(name)[1], PORT) for name in order]
     profile = RTC.ConnectorProfile("%s_%s" % (PORT, PORT), "", ports,
                                    [nv("port.connection.strictness", "strict")]
                                    + [nv(k, v) for k, v in properties.items()])
     code, made = ports[0].connect(profile)
-    return code, made.connector_id
+    return code, made.connector_id, ports
 
 
-def test_rtse_mapping_names_the_new_form_descriptor(orb, system, processes, tmp_path):
+@pytest.mark.parametrize("first", [CLIENT, WRAPPER])
+def test_rtse_mapping_names_the_new_form_descriptor(orb, system, processes, tmp_path, first):
     """A consumer whose instance name differs from the provider's: rtcon refuses it, RTSE
-    maps it to the provider's new-form descriptor, which the C++ consumer resolves."""
+    maps it to the provider's new-form descriptor, which the C++ consumer resolves, whichever
+    port the connection is made from."""
     client, path = start_client(system, processes, tmp_path, instance="tool")
     refused = rtsupport.rtshell("rtcon", "%s:%s" % (path, PORT),
                                 "%s:%s" % (system.path_of(WRAPPER), PORT), check=False)
     assert refused.returncode != 0 and "Interfaces do not match" in refused.stdout + refused.stderr
-    code, _ = rtse_connect(orb, system, {})
+    code, _, ports = rtse_connect(orb, system, {}, first)
     assert code != RTC.RTC_OK                               # strict: nothing for "tool"
+    assert [len(port.get_connector_profiles()) for port in ports] == [0, 0]   # no half left
     assert client.call("get_mode") == "NIL"
-    code, connector_id = rtse_connect(orb, system, {
+    code, connector_id, ports = rtse_connect(orb, system, {
         "%s.port.%s.required.com_tool_ctrl.tool" % (CLIENT, PORT):
-            "%s.port.%s.provided.com_tool_ctrl.com_tool_ctrl" % (WRAPPER, PORT)})
+            "%s.port.%s.provided.com_tool_ctrl.com_tool_ctrl" % (WRAPPER, PORT)}, first)
     assert code == RTC.RTC_OK
     client.wait_for("get_cond", C.OPEN)
     assert client.call("gripper_close") == R.OK
     client.wait_for("get_mode", M.STANDBY)
     assert client.call("get_cond") == C.CLOSED
+    assert ports[1].disconnect(connector_id) == RTC.RTC_OK     # RTSE: on the other port
+    assert client.call("get_cond") == "NIL"
