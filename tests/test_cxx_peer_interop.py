@@ -1,6 +1,7 @@
 """Opt-in: the component (rtmlite) with the bench's C++ OpenRTM-aist peer (bench/cxx, built
 by hand against an OpenRTM-aist C++ 1.2 or 2.x) on its four data ports, wired by rtcon with
-each subscription type a user can choose, and a pull connection warned of.
+each subscription type a user can choose and as RTSystemEditor draws the connections, and
+a pull connection warned of.
 
 The peer plays RMRC and the RH unit (ThPos and JointVel out, Th and JointGripVel in) and
 records every sample it receives with the sequence number the component carried back
@@ -10,9 +11,13 @@ import signal
 import time
 
 import pytest
+from rtctree.rtc import RTC
 
 import rtsupport
 from bench import cxxpeer, procs
+from corba_peer import nv_dict
+from rh_client.naming import Naming
+from rtse_client import line_drawn, port_of, rtse_connector_properties
 
 pytestmark = pytest.mark.skipif(cxxpeer.missing_reason() is not None,
                                 reason=str(cxxpeer.missing_reason()))
@@ -45,11 +50,20 @@ def pair(tmp_path, naming_service, processes):
 
 def _run(pair):
     """Both active for RUN_S, then the peer's recordings."""
-    paths, _, peer, out = pair
+    _active_for_a_while(pair[0])
+    return _recordings(pair)
+
+
+def _active_for_a_while(paths):
     rtsupport.rtshell("rtact", paths["W"], paths["P"])
     time.sleep(RUN_S)
     rtsupport.rtshell("rtdeact", paths["W"], paths["P"])
-    peer.popen.send_signal(signal.SIGTERM)          # it writes its recordings, then exits
+
+
+def _recordings(pair):
+    """The peer's recordings; it writes them at SIGTERM, then exits."""
+    _, _, peer, out = pair
+    peer.popen.send_signal(signal.SIGTERM)
     rtsupport.wait_until(lambda: os.path.exists(out), 30, what="the peer's recordings")
     return cxxpeer.load(out)
 
@@ -92,3 +106,36 @@ def test_a_pull_connection_from_the_peer_is_warned_of(pair):
     assert len(rec["th_seq"]) == 0                  # Th is ThPos's angles: nothing came
     assert len(rec["jgv_seq"]) > 0 and set(rec["jgv_seq"].tolist()) == {0}
     assert wrapper.alive()
+
+
+@pytest.mark.parametrize("from_inport", [False, True], ids=["from the OutPort", "from the InPort"])
+def test_connections_drawn_as_rtse_draws_them_carry_both_ways(orb, pair, from_inport):
+    """RTSE's connector properties, connect() on the port the user began to draw from, a
+    line for each (the connector lists both port references on both sides), and samples
+    both ways; then RTSE's disconnect on the other port removes the line."""
+    paths = pair[0]
+    naming = Naming(orb, pair[0]["W"].split("/")[1])
+    rtcs = {key: naming.find_component(path.split("/")[-1][:-len(".rtc")])[1]
+            for key, path in paths.items()}
+    drawn = []
+    for src, port, dst in [("P", "ThPos", "W"), ("P", "JointVel", "W"), ("W", "Th", "P"),
+                           ("W", "JointGripVel", "P")]:
+        out_port, in_port = port_of(rtcs[src], port), port_of(rtcs[dst], port)
+        props = rtse_connector_properties(nv_dict(out_port.get_port_profile().properties),
+                                          nv_dict(in_port.get_port_profile().properties))
+        ports = [in_port, out_port] if from_inport else [out_port, in_port]
+        code, _ = ports[0].connect(RTC.ConnectorProfile(port + "_" + port, "", ports, props))
+        assert code == RTC.RTC_OK, port
+        connector_id = line_drawn(orb, out_port, in_port)
+        assert connector_id, "no line drawn for " + port
+        drawn.append((ports[1], out_port, in_port, connector_id))
+    _active_for_a_while(paths)
+    for target, out_port, in_port, connector_id in drawn:
+        assert target.disconnect(connector_id) == RTC.RTC_OK
+        assert line_drawn(orb, out_port, in_port) is None
+    rec = _recordings(pair)
+    assert list(rec["bad"]) == [0, 0]
+    sent = set(rec["sent_seq"].tolist())
+    for name in ("th_seq", "jgv_seq"):
+        carried = set(rec[name].tolist()) - {0}
+        assert len(carried) > RUN_S * 1000 * 0.5 and carried <= sent, name

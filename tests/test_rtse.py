@@ -23,7 +23,15 @@ import rtsupport
 from corba_peer import nv, nv_dict
 from rh_client.naming import Naming
 from rh_lab import system as rhsystem
-from rtse_client import Poll, apply, make_observer, rtse_observer_profile
+from rtse_client import (
+    Poll,
+    apply,
+    line_drawn,
+    make_observer,
+    port_of,
+    rtse_connector_properties,
+    rtse_observer_profile,
+)
 
 WRAPPER, UNIT, RMRC = rhsystem.WRAPPER, rhsystem.UNIT, rhsystem.RMRC
 INSTANCES = (WRAPPER, UNIT, RMRC)
@@ -64,52 +72,6 @@ def rtse(tmp_path_factory, naming_service, observer_stubs, orb):
         if poll is not None:
             poll.stop()
         system.stop()
-
-
-def port_of(rtc, name):
-    for port in rtc.get_ports():
-        if port.get_port_profile().name.endswith("." + name):
-            return port
-    raise AssertionError("no port %s" % name)
-
-
-def intersection(a, b):
-    """RTSE's match of two comma lists (case-insensitive, trimmed; Any matches all)."""
-    left = {x.strip().lower(): x.strip() for x in a.split(",")}
-    right = {x.strip().lower() for x in b.split(",")}
-    if "any" in left:
-        return sorted(b.split(","))
-    if "any" in right:
-        return sorted(left.values())
-    return sorted(v for k, v in left.items() if k in right)
-
-
-def rtse_connector_properties(out_props, in_props):
-    """CorbaConnectorProfileImpl's defaults, in its order."""
-    props = [("dataport.data_type", intersection(out_props["dataport.data_type"], in_props["dataport.data_type"])[0]),
-             ("dataport.interface_type", "corba_cdr"), ("dataport.dataflow_type", "push")]
-    if "flush" in intersection(out_props["dataport.subscription_type"], in_props["dataport.subscription_type"]):
-        props.append(("dataport.subscription_type", "flush"))
-    props.append(("dataport.publisher.push_policy", "all"))
-    for side in ("outport", "inport"):
-        props += [("dataport.%s.buffer.length" % side, "8"),
-                  ("dataport.%s.buffer.write.full_policy" % side, "overwrite"),
-                  ("dataport.%s.buffer.write.timeout" % side, "1.0"),
-                  ("dataport.%s.buffer.read.empty_policy" % side, "readback"),
-                  ("dataport.%s.buffer.read.timeout" % side, "1.0")]
-    return [nv(k, v) for k, v in props]
-
-
-def line_drawn(orb, port_a, port_b):
-    """CompositeFilter: a line joins two ports when a connector of theirs lists exactly
-    their port_ref IORs."""
-    iors = {orb.object_to_string(p.get_port_profile().port_ref) for p in (port_a, port_b)}
-    ids = []
-    for port in (port_a, port_b):
-        for prof in port.get_port_profile().connector_profiles:
-            if {orb.object_to_string(p) for p in prof.ports} == iors:
-                ids.append(prof.connector_id)
-    return ids[0] if len(ids) == 2 and ids[0] == ids[1] else None
 
 
 # ---- the steps ----------------------------------------------------------------------------
