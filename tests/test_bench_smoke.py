@@ -139,13 +139,21 @@ def _load_processes():
     return pids
 
 
-def test_netns_puts_the_peer_on_another_host(tmp_path, capsys):
-    """--netns: the component (with omniNames) and the peer in two namespaces joined by
-    veth; the figures are measured as on one host, and the namespaces are gone after."""
+CXX_PEER_MISSING = cxxpeer.missing_reason()
+
+
+@pytest.mark.parametrize("peer", [
+    "python", pytest.param("cxx", marks=pytest.mark.skipif(CXX_PEER_MISSING is not None,
+                                                          reason=str(CXX_PEER_MISSING)))])
+def test_netns_puts_the_peer_on_another_host(tmp_path, capsys, peer):
+    """--netns: the component (with omniNames) and the peer (either kind) in two namespaces
+    joined by veth; the figures are measured as on one host, and the namespaces are gone
+    after."""
     before = _namespaces()
-    results = run(tmp_path, "--runtime", "embedded", "--cases", "main,cost", "--netns")
+    results = run(tmp_path, "--runtime", "embedded", "--cases", "main,cost", "--netns",
+                  "--peer", peer)
     r = results["runtimes"]["embedded"]
-    assert results["settings"]["netns"] is True
+    assert results["settings"]["netns"] is True and results["settings"]["peer_kind"] == peer
     assert r["latency"]["thpos_th"]["count"] > 0 and r["cost"]["on_execute_ms"]["count"] > 0
     assert r["resources"]["cpu_pct"] > 0 and r["peer_cpu_pct"] > 0
     assert "two network namespaces" in capsys.readouterr().out
@@ -154,9 +162,6 @@ def test_netns_puts_the_peer_on_another_host(tmp_path, capsys):
 
 def _namespaces():
     return set(os.listdir("/run/netns")) if os.path.isdir("/run/netns") else set()
-
-
-CXX_PEER_MISSING = cxxpeer.missing_reason()
 
 
 @pytest.mark.skipif(CXX_PEER_MISSING is not None, reason=str(CXX_PEER_MISSING))
