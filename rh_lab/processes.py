@@ -185,6 +185,10 @@ class Processes:
             self._started.pop().stop()
 
 
+ROOT_CONTEXT_LINE = "Root context is IOR:"
+"""What omniNames logs once its root context is active (the naming service is usable)."""
+
+
 class NamingService:
     """omniNames (the real binary, not its Python wrapper) on a free loopback port, its
     log directory one of its own (removed when it stops)."""
@@ -200,11 +204,16 @@ class NamingService:
         return "127.0.0.1:%d" % self.port
 
     def start(self, timeout=10.0):
+        """Start omniNames; return once its root context is served. omniNames opens its
+        port first, then writes its data file, and only then activates the root context
+        (and logs "Root context is <IOR>"): a call to an open port in between fails with
+        OBJECT_NOT_EXIST. Waiting for that line needs no ORB in this process."""
         self.process = Process([omninames_binary(), "-start", str(self.port), "-logdir",
                                 self.logdir, "-ORBendPoint", "giop:tcp:127.0.0.1:%d" % self.port],
                                name="omniNames", log_path=self.log_path)
-        wait_until(lambda: port_open(self.port) or not self.process.alive(), timeout,
-                   what="omniNames on port %d" % self.port)
+        wait_until(lambda: (port_open(self.port) and ROOT_CONTEXT_LINE in self.process.output())
+                   or not self.process.alive(), timeout,
+                   what="omniNames serving its root context on port %d" % self.port)
         if not self.process.alive():
             raise ProcessError("omniNames failed:\n" + self.process.output())
         return self
