@@ -211,7 +211,7 @@ class NamingService:
         self.process = Process([omninames_binary(), "-start", str(self.port), "-logdir",
                                 self.logdir, "-ORBendPoint", "giop:tcp:127.0.0.1:%d" % self.port],
                                name="omniNames", log_path=self.log_path)
-        wait_until(lambda: (port_open(self.port) and ROOT_CONTEXT_LINE in self.process.output())
+        wait_until(lambda: ROOT_CONTEXT_LINE in self.process.output()
                    or not self.process.alive(), timeout,
                    what="omniNames serving its root context on port %d" % self.port)
         if not self.process.alive():

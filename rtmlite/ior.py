@@ -2,7 +2,7 @@
 
 OpenRTM replaces the configured ``corba.endpoints`` (``127.0.0.1:``, ``all``) by the
 addresses the ORB really listens on, read back from an object reference it made, and
-components inherit them (docs/openrtm-wire.md §3.5). omniORBpy has no IOR decoder, so
+components inherit them (docs/openrtm-wire.md §1.3). omniORBpy has no IOR decoder, so
 this reads the few fields needed from the CDR encapsulation (CORBA 3, §7.6 and §9.7):
 ``IOP::IOR`` {type id, profiles}, an IIOP ``ProfileBody`` {version, host, port, object
 key, components} and its ``TAG_ALTERNATE_IIOP_ADDRESS`` components {host, port}.

@@ -67,11 +67,7 @@ std::string invoke(com_tool_ctrl_ptr tool, const std::string& operation)
         return "UNKNOWN";
       return std::to_string(value);
     }
-  catch (CORBA::SystemException& error)
-    {
-      return std::string("EXCEPTION ") + error._name();
-    }
-  catch (CORBA::Exception& error)
+  catch (CORBA::Exception& error)  // system and user exceptions alike, by name
     {
       return std::string("EXCEPTION ") + error._name();
     }
